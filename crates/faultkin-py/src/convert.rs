@@ -1,0 +1,151 @@
+//! Conversions between Python values and the core's plain slices. Validation of shapes lives
+//! here so every message names the argument.
+
+use nalgebra::{IsometryMatrix3, Matrix3, Matrix4, Rotation3, Translation3, Vector3};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::{dimension, invalid};
+
+/// A float64 array read from any array-like: its shape and its values in C order.
+pub struct FloatArray {
+    pub shape: Vec<usize>,
+    pub data: Vec<f64>,
+}
+
+impl FloatArray {
+    /// Reads `obj` (a numpy array, list, tuple or scalar) as float64, naming `what` on failure.
+    pub fn extract(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
+        if let Ok(arr) = obj.cast::<PyArrayDyn<f64>>() {
+            let ro = arr.readonly();
+            let shape = ro.shape().to_vec();
+            let data = match ro.as_slice() {
+                Ok(s) => s.to_vec(),
+                Err(_) => ro.as_array().iter().copied().collect(),
+            };
+            return Ok(Self { shape, data });
+        }
+        let np = py.import("numpy")?;
+        let converted = np
+            .call_method1("asarray", (obj, "float64"))
+            .map_err(|e| invalid(py, format!("{what} must be an array of numbers: {e}")))?;
+        let arr = converted
+            .cast::<PyArrayDyn<f64>>()
+            .map_err(|_| invalid(py, format!("{what} must be an array of numbers")))?;
+        let ro = arr.readonly();
+        Ok(Self {
+            shape: ro.shape().to_vec(),
+            data: ro.as_array().iter().copied().collect(),
+        })
+    }
+
+    pub fn shape_str(&self) -> String {
+        let dims: Vec<String> = self.shape.iter().map(|d| d.to_string()).collect();
+        if dims.len() == 1 {
+            format!("({},)", dims[0])
+        } else {
+            format!("({})", dims.join(", "))
+        }
+    }
+}
+
+/// A batch of configurations: `rows` of `n` values, and whether the input was a single (n,) row.
+pub struct Configs {
+    pub data: Vec<f64>,
+    pub rows: usize,
+    pub single: bool,
+}
+
+/// Reads `q` of shape (n,) or (N, n).
+pub fn configs(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Configs> {
+    let a = FloatArray::extract(py, obj, "q")?;
+    match a.shape.as_slice() {
+        [m] if *m == n => Ok(Configs { data: a.data, rows: 1, single: true }),
+        [rows, m] if *m == n => Ok(Configs { data: a.data, rows: *rows, single: false }),
+        _ => Err(dimension(
+            py,
+            format!("q: expected shape ({n},) or (N, {n}) for a robot with {n} joints, got {}", a.shape_str()),
+        )),
+    }
+}
+
+/// Reads an array of exactly `shape`.
+pub fn fixed(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let a = FloatArray::extract(py, obj, what)?;
+    if a.shape != shape {
+        let want = FloatArray { shape: shape.to_vec(), data: vec![] }.shape_str();
+        return Err(dimension(py, format!("{what}: expected shape {want}, got {}", a.shape_str())));
+    }
+    Ok(a.data)
+}
+
+pub fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let v = fixed(py, obj, what, &[3])?;
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+pub fn matrix3(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Matrix3<f64>> {
+    let v = fixed(py, obj, what, &[3, 3])?;
+    Ok(Matrix3::from_row_slice(&v))
+}
+
+/// A rigid transform from a (4, 4) homogeneous matrix; rejects non-rigid ones.
+pub fn transform(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<IsometryMatrix3<f64>> {
+    let v = fixed(py, obj, what, &[4, 4])?;
+    transform_from_rows(py, &v, what)
+}
+
+/// A rigid transform from 16 row-major values.
+pub fn transform_from_rows(py: Python<'_>, v: &[f64], what: &str) -> PyResult<IsometryMatrix3<f64>> {
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(crate::errors::py_error(py, "NotFiniteError", format!("{what} must be finite (entry {i} is {})", v[i])));
+    }
+    let m = Matrix4::from_row_slice(v);
+    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let orth = (r.transpose() * r - Matrix3::identity()).abs().max();
+    let bottom = (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()) > 1e-9;
+    if orth > 1e-6 || r.determinant() < 0.0 || bottom {
+        return Err(invalid(py, format!("{what} is not a rigid homogeneous transform (rotation error {orth:.1e})")));
+    }
+    let t = Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]);
+    Ok(IsometryMatrix3::from_parts(t, Rotation3::from_matrix_unchecked(r)))
+}
+
+/// Wraps `data` as a numpy array of `shape`.
+pub fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let flat = data.into_pyarray(py);
+    Ok(flat.reshape(shape.to_vec())?.into_any())
+}
+
+/// Wraps a batch result: per-row shape `item`, with the leading N dropped for single inputs.
+pub fn batch_array<'py>(py: Python<'py>, data: Vec<f64>, c: &Configs, item: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let mut shape = Vec::with_capacity(item.len() + 1);
+    if !c.single {
+        shape.push(c.rows);
+    }
+    shape.extend_from_slice(item);
+    if shape.is_empty() {
+        return Ok(pyo3::types::PyFloat::new(py, data[0]).into_any());
+    }
+    array(py, data, &shape)
+}
+
+pub fn vec3_array<'py>(py: Python<'py>, v: &Vector3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    array(py, v.as_slice().to_vec(), &[3])
+}
+
+pub fn mat3_array<'py>(py: Python<'py>, m: &Matrix3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let mut v = Vec::with_capacity(9);
+    for r in 0..3 {
+        for c in 0..3 {
+            v.push(m[(r, c)]);
+        }
+    }
+    array(py, v, &[3, 3])
+}
+
+pub fn transform_array<'py>(py: Python<'py>, t: &IsometryMatrix3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let mut v = vec![0.0; 16];
+    faultkin::batched::write_transform(t, &mut v);
+    array(py, v, &[4, 4])
+}

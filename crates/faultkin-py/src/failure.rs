@@ -1,0 +1,251 @@
+//! Failure modes as Python classes: `Calibration`, `Locked`, `FreeSwinging`, `JointErrors`.
+
+use faultkin::{batched, FailureMode, Robot};
+use nalgebra::Vector3;
+use pyo3::prelude::*;
+
+use crate::convert::{batch_array, configs, vector3, FloatArray};
+use crate::errors::{detached, dimension, invalid};
+use crate::robot::PyRobot;
+
+/// How the joint errors of a failure are specified, before the robot fixes n.
+#[derive(Clone)]
+pub enum Spec {
+    Calibration(Vec<f64>),
+    Locked(Vec<f64>),
+    FreeSwinging(Vector3<f64>),
+    Given { shape: Vec<usize>, errors: Vec<f64>, jacobian: Option<Vec<f64>> },
+}
+
+impl Spec {
+    /// The core failure mode for a robot with `n` joints (a scalar calibration broadcasts).
+    pub fn resolve(&self, py: Python<'_>, n: usize) -> PyResult<FailureMode> {
+        Ok(match self {
+            Spec::Calibration(v) if v.len() == 1 => FailureMode::Calibration { offsets: vec![v[0]; n] },
+            Spec::Calibration(v) => FailureMode::Calibration { offsets: v.clone() },
+            Spec::Locked(v) => FailureMode::Locked { q_locked: v.clone() },
+            Spec::FreeSwinging(g) => FailureMode::FreeSwinging { gravity: *g },
+            Spec::Given { shape, errors, jacobian } => {
+                let rows = match shape.as_slice() {
+                    [m] if *m == n => 1,
+                    [r, m] if *m == n => *r,
+                    _ => return Err(dimension(py, format!("JointErrors errors: expected shape ({n},) or (N, {n}), got {shape:?}"))),
+                };
+                FailureMode::Given { rows, errors: errors.clone(), jacobian: jacobian.clone() }
+            }
+        })
+    }
+}
+
+/// Reads any failure object.
+pub fn extract(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Spec> {
+    if let Ok(c) = obj.cast::<Calibration>() {
+        return Ok(c.get().spec.clone());
+    }
+    if let Ok(c) = obj.cast::<Locked>() {
+        return Ok(c.get().spec.clone());
+    }
+    if let Ok(c) = obj.cast::<FreeSwinging>() {
+        return Ok(c.get().spec.clone());
+    }
+    if let Ok(c) = obj.cast::<JointErrors>() {
+        return Ok(c.get().spec.clone());
+    }
+    let ty = obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
+    Err(invalid(py, format!("failure must be a faultkin.Calibration, Locked, FreeSwinging or JointErrors, got {ty}")))
+}
+
+fn errors_impl<'py>(py: Python<'py>, spec: &Spec, robot: &PyRobot, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let n = robot.inner.n();
+    let c = configs(py, q, n)?;
+    let mode = spec.resolve(py, n)?;
+    let r = &robot.inner;
+    let out = detached(py, || batched::errors(r, &c.data, c.rows, &mode))?;
+    batch_array(py, out, &c, &[n])
+}
+
+fn jacobian_impl<'py>(py: Python<'py>, spec: &Spec, robot: &PyRobot, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let n = robot.inner.n();
+    let c = configs(py, q, n)?;
+    let mode = spec.resolve(py, n)?;
+    let r: &Robot = &robot.inner;
+    let out = detached(py, || batched::error_jacobian(r, &c.data, c.rows, &mode))?;
+    batch_array(py, out, &c, &[n, n])
+}
+
+macro_rules! failure_methods {
+    ($ty:ident) => {
+        #[pymethods]
+        impl $ty {
+            /// Error ``q̃_i`` of every joint i if that joint fails, (n,) for q (n,) or (N, n).
+            fn errors<'py>(&self, py: Python<'py>, robot: PyRef<'py, PyRobot>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                errors_impl(py, &self.spec, &robot, q)
+            }
+
+            /// Jacobian ``[i, j] = ∂q̃_i/∂q_j``, (n, n) or (N, n, n).
+            fn error_jacobian<'py>(&self, py: Python<'py>, robot: PyRef<'py, PyRobot>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                jacobian_impl(py, &self.spec, &robot, q)
+            }
+
+            fn __repr__(&self) -> String {
+                self.repr()
+            }
+        }
+    };
+}
+
+/// Calibration error: ``q̃_i = offsets[i]``, constant (EM section V.A). ``offsets`` is a scalar
+/// (the same error for every joint) or (n,).
+#[pyclass(module = "faultkin", frozen)]
+pub struct Calibration {
+    spec: Spec,
+}
+
+#[pymethods]
+impl Calibration {
+    #[new]
+    fn py_new(py: Python<'_>, offsets: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let a = FloatArray::extract(py, offsets, "offsets")?;
+        if a.shape.len() > 1 || a.data.is_empty() {
+            return Err(dimension(py, format!("offsets: expected a scalar or shape (n,), got {}", a.shape_str())));
+        }
+        Ok(Self { spec: Spec::Calibration(a.data) })
+    }
+
+    /// The offsets given (a scalar is kept as one value).
+    #[getter]
+    fn offsets(&self) -> Vec<f64> {
+        match &self.spec {
+            Spec::Calibration(v) => v.clone(),
+            _ => vec![],
+        }
+    }
+}
+
+impl Calibration {
+    fn repr(&self) -> String {
+        format!("Calibration({:?})", self.offsets())
+    }
+}
+failure_methods!(Calibration);
+
+/// Locked joint: it stays at ``q_locked[i]`` while the command moves on,
+/// ``q̃_i = q_locked_i − q_i``; ``q_locked`` is (n,).
+#[pyclass(module = "faultkin", frozen)]
+pub struct Locked {
+    spec: Spec,
+}
+
+#[pymethods]
+impl Locked {
+    #[new]
+    fn py_new(py: Python<'_>, q_locked: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let a = FloatArray::extract(py, q_locked, "q_locked")?;
+        if a.shape.len() != 1 {
+            return Err(dimension(py, format!("q_locked: expected shape (n,), got {}", a.shape_str())));
+        }
+        Ok(Self { spec: Spec::Locked(a.data) })
+    }
+
+    /// Where each joint locks, (n,).
+    #[getter]
+    fn q_locked(&self) -> Vec<f64> {
+        match &self.spec {
+            Spec::Locked(v) => v.clone(),
+            _ => vec![],
+        }
+    }
+}
+
+impl Locked {
+    fn repr(&self) -> String {
+        format!("Locked({:?})", self.q_locked())
+    }
+}
+failure_methods!(Locked);
+
+/// Free-swinging failure (EM section V.B): the failed joint loses torque while the healthy joints
+/// hold. A revolute joint turns, along the shorter arc, until the centre of mass of the links it
+/// carries is lowest along ``gravity`` (3,) (base frame, m/s²), stopping at a joint limit on that
+/// arc; no torque means no motion. A prismatic joint slides along gravity's component to its
+/// limit that way (an unbounded limit is an error).
+#[pyclass(module = "faultkin", frozen)]
+pub struct FreeSwinging {
+    spec: Spec,
+}
+
+#[pymethods]
+impl FreeSwinging {
+    #[new]
+    #[pyo3(signature = (gravity = None))]
+    fn py_new(py: Python<'_>, gravity: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let g = match gravity {
+            Some(g) => vector3(py, g, "gravity")?,
+            None => Vector3::new(0.0, 0.0, -9.81),
+        };
+        if g.iter().any(|v| !v.is_finite()) {
+            return Err(crate::errors::py_error(py, "NotFiniteError", format!("gravity must be finite, got {g:?}")));
+        }
+        Ok(Self { spec: Spec::FreeSwinging(g) })
+    }
+
+    /// Gravity in the base frame, (3,).
+    #[getter]
+    fn gravity(&self) -> Vec<f64> {
+        match &self.spec {
+            Spec::FreeSwinging(g) => g.as_slice().to_vec(),
+            _ => vec![],
+        }
+    }
+}
+
+impl FreeSwinging {
+    fn repr(&self) -> String {
+        format!("FreeSwinging(gravity={:?})", self.gravity())
+    }
+}
+failure_methods!(FreeSwinging);
+
+/// User-supplied joint errors: ``errors`` (n,) or (N, n) (one row per configuration of a batch),
+/// and optionally ``jacobian`` (n, n) or (N, n, n), ``[i, j] = ∂q̃_i/∂q_j``, needed by gradients.
+#[pyclass(module = "faultkin", frozen)]
+pub struct JointErrors {
+    spec: Spec,
+}
+
+#[pymethods]
+impl JointErrors {
+    #[new]
+    #[pyo3(signature = (errors, jacobian = None))]
+    fn py_new(py: Python<'_>, errors: &Bound<'_, PyAny>, jacobian: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let e = FloatArray::extract(py, errors, "errors")?;
+        if e.shape.is_empty() || e.shape.len() > 2 {
+            return Err(dimension(py, format!("errors: expected shape (n,) or (N, n), got {}", e.shape_str())));
+        }
+        let jac = match jacobian.filter(|j| !j.is_none()) {
+            None => None,
+            Some(j) => {
+                let j = FloatArray::extract(py, j, "jacobian")?;
+                let n = *e.shape.last().unwrap_or(&0);
+                let mut want = e.shape.clone();
+                want.push(n);
+                if j.shape != want {
+                    let w = FloatArray { shape: want, data: vec![] }.shape_str();
+                    return Err(dimension(py, format!("jacobian: expected shape {w} to match errors {}, got {}", e.shape_str(), j.shape_str())));
+                }
+                Some(j.data)
+            }
+        };
+        Ok(Self { spec: Spec::Given { shape: e.shape, errors: e.data, jacobian: jac } })
+    }
+}
+
+impl JointErrors {
+    fn repr(&self) -> String {
+        match &self.spec {
+            Spec::Given { shape, jacobian, .. } => format!("JointErrors(shape={shape:?}, jacobian={})", jacobian.is_some()),
+            _ => "JointErrors()".into(),
+        }
+    }
+}
+failure_methods!(JointErrors);

@@ -1,0 +1,156 @@
+//! The failure measures of EM sections II–IV.
+
+use faultkin::{batched, Phi};
+use pyo3::prelude::*;
+
+use crate::convert::{batch_array, configs, vector3};
+use crate::errors::{detached, ok};
+use crate::failure;
+use crate::moments::{objects as read_objects, PyMoments};
+use crate::robot::PyRobot;
+
+fn phi(py: Python<'_>, name: &str) -> PyResult<Phi> {
+    ok(py, Phi::parse(name))
+}
+
+/// Point error ``e_i`` (EM eq. 1): how far the point ``r`` (3,), fixed in the frame of link
+/// index ``k``, moves when joint index ``i`` fails with ``failure``. ``phi`` is "path" (path
+/// length with stationary healthy joints, eq. 2) or "euclidean" (distance, eq. 3); a prismatic
+/// joint gives ``|q̃_i|`` whatever phi. Zero when ``i > k``. Returns a float for q (n,) or (N,)
+/// for q (N, n). Indices are 0-based (joint ``i`` is the paper's joint i+1).
+#[pyfunction]
+#[pyo3(signature = (robot, q, i, k, r, failure, phi = "euclidean"))]
+pub fn point_error<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    i: usize,
+    k: usize,
+    r: &Bound<'py, PyAny>,
+    failure: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rob = &robot.inner;
+    let c = configs(py, q, rob.n())?;
+    let r = vector3(py, r, "r")?;
+    let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
+    let p = self::phi(py, phi)?;
+    let out = detached(py, || batched::point_error(rob, &c.data, c.rows, i, k, &r, &mode, p))?;
+    batch_array(py, out, &c, &[])
+}
+
+/// Object measure ``o_i`` (EM eq. 6) of the object with ``moments`` on link index ``k`` for a
+/// failure of joint index ``i``: the weighted integral of ``e_i²`` over the object, computed
+/// without integration by eq. (14) (revolute) or (15) (prismatic). A float for q (n,), (N,) for
+/// q (N, n).
+#[pyfunction]
+#[pyo3(signature = (robot, q, i, k, moments, failure, phi = "euclidean"))]
+pub fn object_measure<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    i: usize,
+    k: usize,
+    moments: PyMoments,
+    failure: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rob = &robot.inner;
+    let c = configs(py, q, rob.n())?;
+    let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
+    let p = self::phi(py, phi)?;
+    let m = moments.inner;
+    let out = detached(py, || batched::object_measure(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
+    batch_array(py, out, &c, &[])
+}
+
+/// Gradient ``∂o_i/∂q_j`` of :func:`object_measure` for all j (EM eqs. 16–21), including the
+/// failure mode's ``∂q̃_i/∂q_j``: (n,) or (N, n).
+#[pyfunction]
+#[pyo3(signature = (robot, q, i, k, moments, failure, phi = "euclidean"))]
+pub fn object_measure_gradient<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    i: usize,
+    k: usize,
+    moments: PyMoments,
+    failure: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rob = &robot.inner;
+    let n = rob.n();
+    let c = configs(py, q, n)?;
+    let mode = failure::extract(py, failure)?.resolve(py, n)?;
+    let p = self::phi(py, phi)?;
+    let m = moments.inner;
+    let out = detached(py, || batched::object_measure_gradient(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
+    batch_array(py, out, &c, &[n])
+}
+
+/// Multi-object measure ``ô_i`` for every joint at once (EM eq. 22): the sum over links k ≥ i of
+/// the object measures of ``objects`` (a sequence of n Moments or None, entry k on link index k),
+/// in O(n) per configuration. Returns (n,) for q (n,) or (N, n) for q (N, n); entry i is joint
+/// index i (the paper's joint i+1).
+///
+/// Example::
+///
+///     >>> robot = faultkin.models.rrc_k1207i()
+///     >>> objects = robot.link_objects("cylinders")
+///     >>> faultkin.measures(robot, q, faultkin.FreeSwinging((-9.81, 0, 0)), objects, phi="path")
+#[pyfunction]
+#[pyo3(signature = (robot, q, failure, objects, phi = "euclidean"))]
+pub fn measures<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    failure: &Bound<'py, PyAny>,
+    objects: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rob = &robot.inner;
+    let n = rob.n();
+    let c = configs(py, q, n)?;
+    let mode = failure::extract(py, failure)?.resolve(py, n)?;
+    let objs = read_objects(py, objects, n)?;
+    let p = self::phi(py, phi)?;
+    let out = detached(py, || batched::measures(rob, &c.data, c.rows, &mode, &objs, p))?;
+    batch_array(py, out, &c, &[n])
+}
+
+/// Gradients of :func:`measures`: ``[i, j] = ∂ô_i/∂q_j``, (n, n) or (N, n, n), in O(n²) per
+/// configuration (EM eqs. 32–36), including the failure mode's ``∂q̃_i/∂q_j``.
+#[pyfunction]
+#[pyo3(signature = (robot, q, failure, objects, phi = "euclidean"))]
+pub fn measures_gradient<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    failure: &Bound<'py, PyAny>,
+    objects: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (_, g) = measures_and_gradient(py, robot, q, failure, objects, phi)?;
+    Ok(g)
+}
+
+/// ``(ô, ∂ô/∂q)`` together, sharing the work: ((n,), (n, n)) or ((N, n), (N, n, n)).
+#[pyfunction]
+#[pyo3(signature = (robot, q, failure, objects, phi = "euclidean"))]
+pub fn measures_and_gradient<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    failure: &Bound<'py, PyAny>,
+    objects: &Bound<'py, PyAny>,
+    phi: &str,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let rob = &robot.inner;
+    let n = rob.n();
+    let c = configs(py, q, n)?;
+    let mode = failure::extract(py, failure)?.resolve(py, n)?;
+    let objs = read_objects(py, objects, n)?;
+    let p = self::phi(py, phi)?;
+    let (v, g) = detached(py, || batched::measures_gradient(rob, &c.data, c.rows, &mode, &objs, p))?;
+    Ok((batch_array(py, v, &c, &[n])?, batch_array(py, g, &c, &[n, n])?))
+}

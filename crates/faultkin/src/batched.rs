@@ -1,0 +1,272 @@
+//! Batched entry points: `qs` holds `rows` configurations of n joint values each, row-major.
+//! Outputs are row-major too (numpy's layout): a transform is 16 values, a Jacobian 6 × n, a
+//! gradient n × n with `[i][j] = ∂(·)_i/∂q_j`.
+
+use nalgebra::{IsometryMatrix3, Vector3};
+
+use crate::batch::for_each_row;
+use crate::error::{FaultkinError, Result};
+use crate::failure::{FailureMode, OutboardComs};
+use crate::kinematics::Kinematics;
+use crate::measure::{self, check_objects, Evaluator, Phi};
+use crate::moments::Moments;
+use crate::robot::Robot;
+
+fn check_batch(robot: &Robot, qs: &[f64], rows: usize) -> Result<()> {
+    if qs.len() != rows * robot.n() {
+        return Err(FaultkinError::dimension(
+            "q",
+            format!("({rows}, {}) values", robot.n()),
+            format!("{} values", qs.len()),
+        ));
+    }
+    Ok(())
+}
+
+fn check_failure_rows(failure: &FailureMode, rows: usize) -> Result<()> {
+    let r = failure.rows();
+    if r != 1 && r != rows {
+        return Err(FaultkinError::dimension(
+            "given joint errors",
+            format!("1 or {rows} rows (one per configuration)"),
+            format!("{r} rows"),
+        ));
+    }
+    Ok(())
+}
+
+/// Writes a transform as a row-major 4 × 4 homogeneous matrix.
+pub fn write_transform(t: &IsometryMatrix3<f64>, out: &mut [f64]) {
+    let m = t.to_homogeneous();
+    for r in 0..4 {
+        for c in 0..4 {
+            out[4 * r + c] = m[(r, c)];
+        }
+    }
+}
+
+fn row<'a>(qs: &'a [f64], n: usize, r: usize) -> &'a [f64] {
+    &qs[r * n..(r + 1) * n]
+}
+
+/// Base-to-tool transforms, `rows × 16`.
+pub fn fkine(robot: &Robot, qs: &[f64], rows: usize) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * 16];
+    for_each_row(rows, 16, &mut out, || Kinematics::workspace(robot), |kin, r, o| {
+        kin.update(robot, row(qs, n, r))?;
+        write_transform(&kin.tip, o);
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// All link frames 0..n, `rows × (n+1) × 16`.
+pub fn frames(robot: &Robot, qs: &[f64], rows: usize) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    let n = robot.n();
+    let width = (n + 1) * 16;
+    let mut out = vec![0.0; rows * width];
+    for_each_row(rows, width, &mut out, || Kinematics::workspace(robot), |kin, r, o| {
+        kin.update(robot, row(qs, n, r))?;
+        for (k, f) in kin.frames.iter().enumerate() {
+            write_transform(f, &mut o[16 * k..16 * (k + 1)]);
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// Geometric Jacobians of the tool point, `rows × 6 × n`, rows `[v; ω]` in the world frame.
+pub fn jacob0(robot: &Robot, qs: &[f64], rows: usize) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * 6 * n];
+    for_each_row(
+        rows,
+        6 * n,
+        &mut out,
+        || (Kinematics::workspace(robot), vec![0.0; 6 * n]),
+        |(kin, colmajor), r, o| {
+            kin.update(robot, row(qs, n, r))?;
+            kin.jacob0_into(robot, colmajor);
+            for c in 0..n {
+                for rr in 0..6 {
+                    o[rr * n + c] = colmajor[6 * c + rr];
+                }
+            }
+            Ok(())
+        },
+    )?;
+    Ok(out)
+}
+
+/// Joint errors `q̃_i(q)` of a failure mode, `rows × n`.
+pub fn errors(robot: &Robot, qs: &[f64], rows: usize, failure: &FailureMode) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * n];
+    for_each_row(
+        rows,
+        n,
+        &mut out,
+        || (Kinematics::workspace(robot), OutboardComs::workspace(robot)),
+        |(kin, coms), r, o| {
+            let q = row(qs, n, r);
+            kin.update(robot, q)?;
+            failure.errors_into(robot, kin, q, r, coms, o)
+        },
+    )?;
+    Ok(out)
+}
+
+/// Jacobians of the joint errors, `rows × n × n`, `[i][j] = ∂q̃_i/∂q_j`.
+pub fn error_jacobian(robot: &Robot, qs: &[f64], rows: usize, failure: &FailureMode) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * n * n];
+    for_each_row(
+        rows,
+        n * n,
+        &mut out,
+        || Evaluator::new(robot),
+        |ev, r, o| {
+            ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
+            o.copy_from_slice(&ev.error_jacobian);
+            Ok(())
+        },
+    )?;
+    Ok(out)
+}
+
+/// ô_i for all joints (EM eq. 22), `rows × n`.
+pub fn measures(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    failure: &FailureMode,
+    objects: &[Moments],
+    phi: Phi,
+) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    check_objects(robot, objects)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * n];
+    for_each_row(rows, n, &mut out, || Evaluator::new(robot), |ev, r, o| {
+        ev.update_errors(robot, row(qs, n, r), failure, r)?;
+        ev.measures_into(robot, objects, phi, o);
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// ô (`rows × n`) and its gradients (`rows × n × n`, `[i][j] = ∂ô_i/∂q_j`).
+pub fn measures_gradient(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    failure: &FailureMode,
+    objects: &[Moments],
+    phi: Phi,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    check_batch(robot, qs, rows)?;
+    check_objects(robot, objects)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let width = n + n * n;
+    let mut packed = vec![0.0; rows * width];
+    for_each_row(rows, width, &mut packed, || Evaluator::new(robot), |ev, r, o| {
+        ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
+        let (values, grad) = o.split_at_mut(n);
+        ev.measures_gradient_into(robot, objects, phi, values, grad);
+        Ok(())
+    })?;
+    let mut values = Vec::with_capacity(rows * n);
+    let mut grads = Vec::with_capacity(rows * n * n);
+    for chunk in packed.chunks(width) {
+        values.extend_from_slice(&chunk[..n]);
+        grads.extend_from_slice(&chunk[n..]);
+    }
+    Ok((values, grads))
+}
+
+/// o_i (EM eq. 6) of one object on link `k` for joint `i`, `rows` values.
+pub fn object_measure(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    i: usize,
+    k: usize,
+    obj: &Moments,
+    failure: &FailureMode,
+    phi: Phi,
+) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows];
+    for_each_row(rows, 1, &mut out, || Evaluator::new(robot), |ev, r, o| {
+        ev.update_errors(robot, row(qs, n, r), failure, r)?;
+        o[0] = measure::object_measure(robot, &ev.kin, i, k, obj, ev.errors[i.min(n - 1)], phi)?;
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// ∂o_i/∂q_j for all j (EM eqs. 16–21), `rows × n`.
+pub fn object_measure_gradient(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    i: usize,
+    k: usize,
+    obj: &Moments,
+    failure: &FailureMode,
+    phi: Phi,
+) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows * n];
+    for_each_row(rows, n, &mut out, || Evaluator::new(robot), |ev, r, o| {
+        ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
+        let ii = i.min(n - 1);
+        let err_grad = &ev.error_jacobian[ii * n..(ii + 1) * n];
+        measure::object_measure_gradient(robot, &ev.kin, i, k, obj, ev.errors[ii], err_grad, phi, o)
+    })?;
+    Ok(out)
+}
+
+/// e_i of EM eq. (1) for the point `r` in the frame of link `k`, `rows` values.
+pub fn point_error(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    i: usize,
+    k: usize,
+    r: &Vector3<f64>,
+    failure: &FailureMode,
+    phi: Phi,
+) -> Result<Vec<f64>> {
+    check_batch(robot, qs, rows)?;
+    failure.validate(robot)?;
+    check_failure_rows(failure, rows)?;
+    let n = robot.n();
+    let mut out = vec![0.0; rows];
+    for_each_row(rows, 1, &mut out, || Evaluator::new(robot), |ev, row_i, o| {
+        ev.update_errors(robot, row(qs, n, row_i), failure, row_i)?;
+        o[0] = measure::point_error(robot, &ev.kin, i, k, r, ev.errors[i.min(n - 1)], phi)?;
+        Ok(())
+    })?;
+    Ok(out)
+}

@@ -1,0 +1,78 @@
+//! The one error type of the core. Every variant carries the data that names the culprit, so the
+//! bindings can turn it into a typed Python exception with a useful message.
+
+use thiserror::Error;
+
+/// Errors raised by the faultkin core. No function of the core panics on user input.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum FaultkinError {
+    /// An array or sequence has the wrong length or shape.
+    #[error("{what}: expected {expected}, got {got}")]
+    DimensionMismatch {
+        what: String,
+        expected: String,
+        got: String,
+    },
+    /// A value is NaN or infinite where a finite number is needed.
+    #[error("{what} must be finite, got {value}")]
+    NotFinite { what: String, value: f64 },
+    /// An argument is outside its domain (an index out of range, an unknown name, ...).
+    #[error("{reason}")]
+    InvalidArgument { reason: String },
+    /// The robot model is inconsistent (zero-length axis, lower limit above upper limit, ...).
+    #[error("invalid robot model: {reason}")]
+    InvalidModel { reason: String },
+    /// An iterative method stopped before it met its tolerance.
+    #[error("did not converge after {iterations} iterations (residual {residual:e})")]
+    NotConverged { iterations: usize, residual: f64 },
+}
+
+/// Result type of the core.
+pub type Result<T> = std::result::Result<T, FaultkinError>;
+
+impl FaultkinError {
+    pub fn dimension(what: impl Into<String>, expected: impl ToString, got: impl ToString) -> Self {
+        Self::DimensionMismatch {
+            what: what.into(),
+            expected: expected.to_string(),
+            got: got.to_string(),
+        }
+    }
+
+    pub fn invalid(reason: impl Into<String>) -> Self {
+        Self::InvalidArgument {
+            reason: reason.into(),
+        }
+    }
+
+    pub fn model(reason: impl Into<String>) -> Self {
+        Self::InvalidModel {
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Fails with [`FaultkinError::NotFinite`] naming the first non-finite entry of `values`.
+pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(FaultkinError::NotFinite {
+            what: format!("{what}[{i}]"),
+            value: values[i],
+        }),
+    }
+}
+
+/// Fails with [`FaultkinError::DimensionMismatch`] unless `got == expected`.
+pub fn check_len(what: &str, expected: usize, got: usize) -> Result<()> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(FaultkinError::dimension(
+            what,
+            format!("length {expected}"),
+            format!("length {got}"),
+        ))
+    }
+}

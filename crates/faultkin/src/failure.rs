@@ -1,0 +1,316 @@
+//! Failure modes: for a configuration q, the error `q̃_i(q)` of every joint i if that joint fails
+//! (EM section II: "q̃_i equals the actual value of q_i minus its desired value"), and the
+//! Jacobian `∂q̃_i/∂q_j` the gradients of the measures need (EM eqs. 17, 21, 32–36).
+
+use nalgebra::Vector3;
+
+use crate::error::{check_finite, check_len, FaultkinError, Result};
+use crate::kinematics::Kinematics;
+use crate::robot::{JointType, Robot};
+
+/// How a failed joint deviates from its command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FailureMode {
+    /// Calibration error: `q̃_i = offsets[i]`, constant.
+    Calibration { offsets: Vec<f64> },
+    /// Locked joint: it stays at `q_locked[i]` while the command moves on, `q̃_i = q_locked_i − q_i`.
+    Locked { q_locked: Vec<f64> },
+    /// Free-swinging joint: it loses torque while the healthy joints hold, and settles with the
+    /// centre of mass of the links it carries at its lowest along `gravity` (world frame), or at a
+    /// joint limit on the way.
+    FreeSwinging { gravity: Vector3<f64> },
+    /// User-supplied errors, `rows` configurations of n values each (one row is broadcast), and
+    /// optionally their Jacobians (rows × n × n, row-major, `[i][j] = ∂q̃_i/∂q_j`).
+    Given {
+        rows: usize,
+        errors: Vec<f64>,
+        jacobian: Option<Vec<f64>>,
+    },
+}
+
+impl FailureMode {
+    /// Checks the mode against the robot (lengths, finiteness, bounded prismatic slides).
+    pub fn validate(&self, robot: &Robot) -> Result<()> {
+        let n = robot.n();
+        match self {
+            FailureMode::Calibration { offsets } => {
+                check_len("calibration offsets", n, offsets.len())?;
+                check_finite("calibration offsets", offsets)
+            }
+            FailureMode::Locked { q_locked } => {
+                check_len("q_locked", n, q_locked.len())?;
+                check_finite("q_locked", q_locked)
+            }
+            FailureMode::FreeSwinging { gravity } => check_finite("gravity", gravity.as_slice()),
+            FailureMode::Given {
+                rows,
+                errors,
+                jacobian,
+            } => {
+                if *rows == 0 || errors.len() != rows * n {
+                    return Err(FaultkinError::dimension(
+                        "joint errors",
+                        format!("(N, {n}) values"),
+                        format!("{} values", errors.len()),
+                    ));
+                }
+                check_finite("joint errors", errors)?;
+                if let Some(jac) = jacobian {
+                    if jac.len() != rows * n * n {
+                        return Err(FaultkinError::dimension(
+                            "joint error Jacobian",
+                            format!("({rows}, {n}, {n}) values"),
+                            format!("{} values", jac.len()),
+                        ));
+                    }
+                    check_finite("joint error Jacobian", jac)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Number of configurations a `Given` mode carries (1 for the others, which broadcast).
+    pub fn rows(&self) -> usize {
+        match self {
+            FailureMode::Given { rows, .. } => *rows,
+            _ => 1,
+        }
+    }
+
+    /// Writes `q̃_i` for every joint into `out` (length n). `row` selects the configuration of
+    /// a batch for `Given` errors.
+    pub fn errors_into(
+        &self,
+        robot: &Robot,
+        kin: &Kinematics,
+        q: &[f64],
+        row: usize,
+        coms: &mut OutboardComs,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let n = robot.n();
+        match self {
+            FailureMode::Calibration { offsets } => out.copy_from_slice(offsets),
+            FailureMode::Locked { q_locked } => {
+                for k in 0..n {
+                    out[k] = q_locked[k] - q[k];
+                }
+            }
+            FailureMode::FreeSwinging { gravity } => {
+                coms.update(robot, kin);
+                for k in 0..n {
+                    out[k] = free_swing(robot, kin, q, gravity, coms, k, None)?;
+                }
+            }
+            FailureMode::Given { rows, errors, .. } => {
+                let r = if *rows == 1 { 0 } else { row };
+                out.copy_from_slice(&errors[r * n..(r + 1) * n]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the errors (length n) and their Jacobian (n × n row-major,
+    /// `jac[i*n + j] = ∂q̃_i/∂q_j`) together.
+    pub fn errors_and_jacobian_into(
+        &self,
+        robot: &Robot,
+        kin: &Kinematics,
+        q: &[f64],
+        row: usize,
+        coms: &mut OutboardComs,
+        errors: &mut [f64],
+        jac: &mut [f64],
+    ) -> Result<()> {
+        let n = robot.n();
+        jac.fill(0.0);
+        match self {
+            FailureMode::Calibration { .. } => {}
+            FailureMode::Locked { .. } => {
+                for k in 0..n {
+                    jac[k * n + k] = -1.0;
+                }
+            }
+            FailureMode::FreeSwinging { gravity } => {
+                coms.update(robot, kin);
+                for k in 0..n {
+                    let row_k = &mut jac[k * n..(k + 1) * n];
+                    errors[k] = free_swing(robot, kin, q, gravity, coms, k, Some(row_k))?;
+                }
+                return Ok(());
+            }
+            FailureMode::Given { rows, jacobian, .. } => {
+                let r = if *rows == 1 { 0 } else { row };
+                match jacobian {
+                    Some(j) => jac.copy_from_slice(&j[r * n * n..(r + 1) * n * n]),
+                    None => {
+                        return Err(FaultkinError::invalid(
+                            "gradients need the Jacobian of the given joint errors; pass `jacobian`",
+                        ))
+                    }
+                }
+            }
+        }
+        self.errors_into(robot, kin, q, row, coms, errors)
+    }
+}
+
+/// Mass and world-frame centre of mass of links `k..n` for every k (suffix sums, O(n)); a
+/// reusable workspace.
+#[derive(Debug, Clone)]
+pub struct OutboardComs {
+    /// `mass[k]`: mass of links `k..n`.
+    pub mass: Vec<f64>,
+    /// `moment[k]`: `Σ_{l ≥ k} m_l c_l` in the world frame.
+    pub moment: Vec<Vector3<f64>>,
+}
+
+impl OutboardComs {
+    /// A workspace sized for `robot`.
+    pub fn workspace(robot: &Robot) -> Self {
+        Self {
+            mass: vec![0.0; robot.n() + 1],
+            moment: vec![Vector3::zeros(); robot.n() + 1],
+        }
+    }
+
+    /// Refills the sums for the configuration of `kin`.
+    pub fn update(&mut self, robot: &Robot, kin: &Kinematics) {
+        let n = robot.n();
+        self.mass[n] = 0.0;
+        self.moment[n] = Vector3::zeros();
+        for k in (0..n).rev() {
+            let inr = &robot.joints[k].inertial;
+            self.mass[k] = self.mass[k + 1] + inr.mass;
+            self.moment[k] = self.moment[k + 1]
+                + kin.frames[k + 1].transform_point(&inr.com.into()).coords * inr.mass;
+        }
+    }
+
+    /// Centre of mass of links `k..n`, or `None` when they carry no mass.
+    pub fn com(&self, k: usize) -> Option<Vector3<f64>> {
+        (self.mass[k] > 0.0).then(|| self.moment[k] / self.mass[k])
+    }
+}
+
+/// Relative tolerance under which a gravity torque counts as zero.
+const NO_TORQUE: f64 = 1e-12;
+
+/// Error of joint `k` under a free-swinging failure; writes `∂q̃_k/∂q_j` into `jac_row` when given.
+fn free_swing(
+    robot: &Robot,
+    kin: &Kinematics,
+    q: &[f64],
+    g: &Vector3<f64>,
+    coms: &OutboardComs,
+    k: usize,
+    jac_row: Option<&mut [f64]>,
+) -> Result<f64> {
+    let joint = &robot.joints[k];
+    let [lo, hi] = joint.limits;
+    let z = kin.axis_dirs[k];
+    let Some(c) = coms.com(k) else {
+        return Ok(0.0); // no mass outboard: no gravity torque
+    };
+    match joint.kind {
+        JointType::Prismatic => {
+            // Slides along gravity's component on the axis, to the limit that way.
+            let gz = g.dot(&z);
+            if gz.abs() <= NO_TORQUE * g.norm() {
+                return Ok(0.0);
+            }
+            let stop = if gz > 0.0 { hi } else { lo };
+            if !stop.is_finite() {
+                return Err(FaultkinError::model(format!(
+                    "free-swinging failure of prismatic joint {k} ({}) slides to its {} limit, which is unbounded; give the joint finite limits",
+                    joint.name,
+                    if gz > 0.0 { "upper" } else { "lower" }
+                )));
+            }
+            let err = if gz > 0.0 { (stop - q[k]).max(0.0) } else { (stop - q[k]).min(0.0) };
+            if let Some(row) = jac_row {
+                if err != 0.0 {
+                    row[k] = -1.0;
+                }
+            }
+            Ok(err)
+        }
+        JointType::Revolute => {
+            let a = kin.axis_points[k];
+            let d = c - a;
+            // swing = atan2(z·(c⊥ × g⊥), c⊥·g⊥); the components along z drop out of both.
+            let gz = g.dot(&z);
+            let dz = d.dot(&z);
+            let s = z.dot(&d.cross(g));
+            let cth = d.dot(g) - dz * gz;
+            let c_perp = (d - z * dz).norm();
+            let g_perp = (g - z * gz).norm();
+            if c_perp <= NO_TORQUE * (1.0 + d.norm()) || g_perp <= NO_TORQUE * g.norm() {
+                return Ok(0.0);
+            }
+            let swing = s.atan2(cth);
+            // A limit on the arc from q to q + swing stops the joint there.
+            let (err, clipped) = if swing > 0.0 && q[k] + swing > hi {
+                ((hi - q[k]).max(0.0), true)
+            } else if swing < 0.0 && q[k] + swing < lo {
+                ((lo - q[k]).min(0.0), true)
+            } else {
+                (swing, false)
+            };
+            if let Some(row) = jac_row {
+                if clipped {
+                    if err != 0.0 {
+                        row[k] = -1.0;
+                    }
+                } else {
+                    swing_jacobian(robot, kin, coms, g, k, d, s, cth, row);
+                }
+            }
+            Ok(err)
+        }
+    }
+}
+
+/// `∂swing/∂q_j` for the unclipped swing of joint `k`: `d(atan2(s, c)) = (c ds − s dc)/(s² + c²)`
+/// with `s = z·(d × g)`, `c = d·g − (d·z)(g·z)`, `d` the offset of the outboard centre of mass
+/// from the axis. Inboard joints turn `z` and `d` together; joint k turns `d` about `z`; outboard
+/// joints move the centre of mass of the links they carry.
+fn swing_jacobian(
+    robot: &Robot,
+    kin: &Kinematics,
+    coms: &OutboardComs,
+    g: &Vector3<f64>,
+    k: usize,
+    d: Vector3<f64>,
+    s: f64,
+    c: f64,
+    row: &mut [f64],
+) {
+    let z = kin.axis_dirs[k];
+    let denom = s * s + c * c;
+    let gz = g.dot(&z);
+    let dz = d.dot(&z);
+    for (j, joint) in robot.joints.iter().enumerate() {
+        let w = kin.axis_dirs[j];
+        let (ddz, ddd) = if j < k {
+            match joint.kind {
+                JointType::Revolute => (w.cross(&z), w.cross(&d)),
+                JointType::Prismatic => (Vector3::zeros(), Vector3::zeros()),
+            }
+        } else if j == k {
+            (Vector3::zeros(), z.cross(&d))
+        } else {
+            let share = coms.mass[j] / coms.mass[k];
+            let dd = match (joint.kind, coms.com(j)) {
+                (_, None) => Vector3::zeros(),
+                (JointType::Revolute, Some(cj)) => w.cross(&(cj - kin.axis_points[j])) * share,
+                (JointType::Prismatic, Some(_)) => w * share,
+            };
+            (Vector3::zeros(), dd)
+        };
+        let ds = ddz.dot(&d.cross(g)) + z.dot(&ddd.cross(g));
+        let dc = ddd.dot(g) - (ddd.dot(&z) + d.dot(&ddz)) * gz - dz * g.dot(&ddz);
+        row[j] = (c * ds - s * dc) / denom;
+    }
+}

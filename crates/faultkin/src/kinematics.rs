@@ -1,0 +1,92 @@
+//! `Kinematics`: everything the measures need from one configuration (the "data" half of the
+//! model/data split): the frame of every link, and the point and direction of every joint axis,
+//! all in the world frame. Computed from `(&Robot, q)`; reusable without allocation.
+
+use nalgebra::{IsometryMatrix3, Matrix6xX, Vector3};
+
+use crate::error::{check_finite, check_len, Result};
+use crate::robot::{JointType, Robot};
+
+/// Frames and joint axes of one configuration, in the world frame.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    /// Link frames 0..n; `frames[0]` is the base, `frames[k + 1]` the frame of link index `k`.
+    pub frames: Vec<IsometryMatrix3<f64>>,
+    /// A point on the axis of joint `k` (the origin of its joint frame).
+    pub axis_points: Vec<Vector3<f64>>,
+    /// Unit direction of the axis of joint `k`.
+    pub axis_dirs: Vec<Vector3<f64>>,
+    /// Tool frame: `frames[n] · tool`.
+    pub tip: IsometryMatrix3<f64>,
+}
+
+impl Kinematics {
+    /// An uninitialised workspace sized for `robot`; fill it with [`Kinematics::update`].
+    pub fn workspace(robot: &Robot) -> Self {
+        let n = robot.n();
+        Self {
+            frames: vec![IsometryMatrix3::identity(); n + 1],
+            axis_points: vec![Vector3::zeros(); n],
+            axis_dirs: vec![Vector3::zeros(); n],
+            tip: IsometryMatrix3::identity(),
+        }
+    }
+
+    /// Kinematics of configuration `q` (length n, finite).
+    pub fn new(robot: &Robot, q: &[f64]) -> Result<Self> {
+        let mut k = Self::workspace(robot);
+        k.update(robot, q)?;
+        Ok(k)
+    }
+
+    /// Recomputes this workspace for configuration `q`, allocating nothing.
+    pub fn update(&mut self, robot: &Robot, q: &[f64]) -> Result<()> {
+        check_len("q", robot.n(), q.len())?;
+        check_finite("q", q)?;
+        self.update_unchecked(robot, q);
+        Ok(())
+    }
+
+    /// [`Kinematics::update`] without validation, for inner loops over validated input.
+    pub fn update_unchecked(&mut self, robot: &Robot, q: &[f64]) {
+        let mut t = robot.base;
+        self.frames[0] = t;
+        for (k, joint) in robot.joints.iter().enumerate() {
+            let joint_frame = t * joint.before;
+            self.axis_points[k] = joint_frame.translation.vector;
+            self.axis_dirs[k] = joint_frame.rotation * joint.axis.into_inner();
+            t = joint_frame * joint.motion(q[k]) * joint.after;
+            self.frames[k + 1] = t;
+        }
+        self.tip = t * robot.tool;
+    }
+
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.axis_dirs.len()
+    }
+
+    /// Geometric Jacobian of the tool point, rows `[v; ω]` in the world frame, (6, n).
+    pub fn jacob0(&self, robot: &Robot) -> Matrix6xX<f64> {
+        let n = self.n();
+        let mut j = Matrix6xX::zeros(n);
+        self.jacob0_into(robot, j.as_mut_slice());
+        j
+    }
+
+    /// Writes the Jacobian column-major into `out` (length 6n): column k is
+    /// `[z_k × (p_tip − a_k); z_k]` for a revolute joint and `[z_k; 0]` for a prismatic one.
+    pub fn jacob0_into(&self, robot: &Robot, out: &mut [f64]) {
+        let p = self.tip.translation.vector;
+        for (k, joint) in robot.joints.iter().enumerate() {
+            let z = self.axis_dirs[k];
+            let (v, w) = match joint.kind {
+                JointType::Revolute => (z.cross(&(p - self.axis_points[k])), z),
+                JointType::Prismatic => (z, Vector3::zeros()),
+            };
+            let col = &mut out[6 * k..6 * k + 6];
+            col[..3].copy_from_slice(v.as_slice());
+            col[3..].copy_from_slice(w.as_slice());
+        }
+    }
+}

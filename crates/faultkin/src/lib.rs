@@ -1,0 +1,22 @@
+//! faultkin: Euclidean-space measures of robotic joint failures (English & Maciejewski, "EM")
+//! and the design of fault-tolerant manipulators (Paredis & Khosla, "PK").
+//!
+//! Data flows one way: [`Robot`] (immutable model) → [`Kinematics`] of one configuration →
+//! measures and analyses. Batched entry points live in [`batched`].
+
+pub mod batch;
+pub mod batched;
+pub mod error;
+pub mod failure;
+pub mod kinematics;
+pub mod measure;
+pub mod models;
+pub mod moments;
+pub mod robot;
+
+pub use error::{FaultkinError, Result};
+pub use failure::FailureMode;
+pub use kinematics::Kinematics;
+pub use measure::{Evaluator, Phi};
+pub use moments::Moments;
+pub use robot::{DhConvention, DhRow, Inertial, Joint, JointType, Robot};

@@ -1,0 +1,48 @@
+"""faultkin: fault-tolerant robot manipulators.
+
+Euclidean-space measures of joint failures (English & Maciejewski, "EM") and the design of
+fault-tolerant manipulators (Paredis & Khosla, "PK"). Indices are 0-based: joint ``i`` is the
+papers' joint i+1, link ``k`` the papers' link (frame) k+1.
+
+    >>> import faultkin
+    >>> robot = faultkin.models.rrc_k1207i()
+    >>> q = [0.0, -1.0, -1.0, -1.5, 0.0, -1.0, 0.0]
+    >>> faultkin.measures(robot, q, faultkin.Calibration(0.1), robot.link_objects("cylinders"))
+"""
+
+from . import errors, models
+from ._core import (
+    Calibration,
+    FreeSwinging,
+    JointErrors,
+    Locked,
+    Moments,
+    Robot,
+    __version__,
+    measures,
+    measures_and_gradient,
+    measures_gradient,
+    object_measure,
+    object_measure_gradient,
+    point_error,
+)
+from .errors import FaultkinError
+
+__all__ = [
+    "Calibration",
+    "FaultkinError",
+    "FreeSwinging",
+    "JointErrors",
+    "Locked",
+    "Moments",
+    "Robot",
+    "__version__",
+    "errors",
+    "measures",
+    "measures_and_gradient",
+    "measures_gradient",
+    "models",
+    "object_measure",
+    "object_measure_gradient",
+    "point_error",
+]

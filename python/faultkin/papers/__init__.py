@@ -1,0 +1,55 @@
+"""Reproductions of the papers' examples, one module per paper section of the report.
+
+Each module exposes ``reproduce(out_dir, progress) -> Section``: it computes its results, writes
+its figures (PNG) into ``out_dir`` and returns a :class:`Section` that the report assembles into
+``index.html`` and ``results.json``. ``progress(description, total)`` returns a context manager
+whose ``advance(k=1)`` reports progress (a rich progress bar in the CLI, silent in tests).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class Comparison:
+    """One number of a paper set beside ours."""
+
+    quantity: str
+    paper: float | str | None
+    ours: float | str | None
+    note: str = ""
+
+    @property
+    def ratio(self) -> float | None:
+        try:
+            return float(self.ours) / float(self.paper)  # type: ignore[arg-type]
+        except (TypeError, ValueError, ZeroDivisionError):
+            return None
+
+
+@dataclass
+class Section:
+    """A section of the reproduction report."""
+
+    key: str  # the results.json key, e.g. "english_maciejewski"
+    title: str
+    paper_example: str  # what the paper shows, in a few sentences (HTML allowed)
+    html: str  # body: tables, <img src="figure.png"> tags, text
+    results: dict[str, Any]  # merged into results.json under `key`
+    figures: list[str] = field(default_factory=list)  # PNG file names written into out_dir
+    comparisons: list[Comparison] = field(default_factory=list)
+    command: str = "faultkin reproduce all"  # the command that regenerates this section
+
+
+class _Silent:
+    def advance(self, k: int = 1) -> None:
+        pass
+
+
+@contextlib.contextmanager
+def silent_progress(description: str, total: int | None = None):
+    """A progress reporter that reports nothing (for tests and library use)."""
+    yield _Silent()
