@@ -1,9 +1,15 @@
 """Reproductions of the papers' examples, one module per paper section of the report.
 
-Each module exposes ``reproduce(out_dir, progress) -> Section``: it computes its results, writes
-its figures (PNG) into ``out_dir`` and returns a :class:`Section` that the report assembles into
-``index.html`` and ``results.json``. ``progress(description, total)`` returns a context manager
-whose ``advance(k=1)`` reports progress (a rich progress bar in the CLI, silent in tests).
+Each module exposes ``reproduce(out_dir, progress=silent_progress, quick=False) -> Section``: it
+computes its results, writes its figures (PNG) into ``out_dir`` and returns a :class:`Section`
+that the report assembles into ``index.html`` and ``results.json`` (sections with the same key
+are deep-merged). ``progress(description, total)`` returns a context manager whose
+``advance(k=1)`` reports progress (a rich progress bar in the CLI, silent in tests). ``quick``
+asks for coarse settings that finish in a few seconds (used by the tests); the full run is what
+the README's main command produces.
+
+Modules, in report order: ``robots`` (built-in robots and their measures), ``english_maciejewski``
+(EM section V), ``paredis_khosla`` (PK sections 2-4.1), ``paredis_khosla_task`` (PK 4.2-4.3).
 """
 
 from __future__ import annotations
