@@ -4,5 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 . .venv/bin/activate
-cargo test --release -p faultkin
+cargo test -p faultkin
 python -m pytest -q
