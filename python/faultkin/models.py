@@ -12,7 +12,15 @@ import numpy as np
 from . import _core
 from .moments import Moments
 
-__all__ = ["rrc_k1207i", "paredis_5dof", "paredis_8dof", "planar", "dh_segment_cylinders"]
+__all__ = [
+    "rrc_k1207i",
+    "paredis_5dof",
+    "paredis_8dof",
+    "planar",
+    "dh_segment_cylinders",
+    "panda",
+    "example_robot_data_dir",
+]
 
 
 def dh_segment_cylinders(robot, radius: float = 0.05, density: float = 1.0):
@@ -73,3 +81,49 @@ def paredis_8dof(a: float = 0.3, b: float = 0.3):
 def planar(lengths: Sequence[float]):
     """Planar revolute chain with link ``lengths`` (m), every axis along the base z."""
     return _core._planar([float(x) for x in lengths])
+
+
+def example_robot_data_dir() -> str:
+    """The ``robots`` directory of the ``example-robot-data`` package (the ``robots`` extra);
+    MissingDependencyError when it is not installed."""
+    import importlib.metadata
+    import os
+
+    from .errors import MissingDependencyError
+
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        dist = None
+    if dist is not None:
+        robots = os.fspath(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+        if os.path.isdir(robots):
+            return robots
+    raise MissingDependencyError(
+        "the Franka Panda model comes from the example-robot-data package: "
+        "pip install faultkin[robots]  (or: pip install example-robot-data)"
+    )
+
+
+def panda(tip: str = "panda_hand_tcp", q_fixed=None):
+    """The Franka Emika Panda of the ``example-robot-data`` package (``pip install
+    faultkin[robots]``), 7 revolute joints, from its URDF with its real collision meshes.
+
+    The chain runs from ``panda_link0`` to ``tip`` (default ``panda_hand_tcp``, the tool centre
+    point 0.1034 m beyond the flange): link frames 1..7 are the URDF's ``panda_link1..7``; the
+    flange (``panda_link8``), the hand and its two fingers (held closed, ``q_fixed`` 0 m; the
+    second finger mimics the first) fold into link index 6 with their collision geometry and
+    inertials, and the flange-to-TCP offset is the tool transform. ``tip="panda_link8"`` puts
+    the tool frame at the flange instead; the hand still rides on link index 6.
+
+    Object sets: ``"collision"`` (the URDF's STL meshes and finger boxes, density 1) and
+    ``"inertial"``. Limits are the URDF's.
+    """
+    import os
+
+    from .urdf import load_urdf
+
+    robots = example_robot_data_dir()
+    path = os.path.join(robots, "panda_description", "urdf", "panda.urdf")
+    return load_urdf(path, tip=tip, package_dirs=[os.path.dirname(os.path.dirname(robots))],
+                     q_fixed=q_fixed, name="Franka Panda")

@@ -1,0 +1,490 @@
+"""URDF import: a serial chain of a URDF file as a :class:`faultkin.Robot`.
+
+The chain is the path of actuated joints (revolute, continuous, prismatic) from ``base`` to
+``tip``. Link frame k of the robot (0-based, the papers' link k+1) is the URDF frame of the child
+link of the k-th actuated joint on that path; frame 0 of :meth:`Robot.frames` is the base link.
+
+- Fixed joints between two actuated joints go into the placement of the next actuated joint
+  (``origins``); the links they carry fold into the moving link before them. Fixed joints after
+  the last actuated joint up to ``tip`` give the tool transform.
+- Every other link below ``base`` (a hand's fingers, sensors, links below ``tip``) is held rigid
+  at ``q_fixed`` and folds into the nearest chain link above it, with its objects and inertials.
+  Links that hang off the base before the first actuated joint move with nothing and are left out.
+- Limits come from ``<limit>`` (continuous joints are unbounded); inertials (with their
+  ``<origin>``) combine by mass, centre of mass and the parallel-axis theorem.
+- Object sets (``robot.link_objects("collision")``, ``"visual"``): meshes (with ``scale``) and
+  box/cylinder/sphere primitives of every link, moved into the link frame and summed exactly, at
+  density 1.
+
+Errors are :class:`faultkin.errors.URDFError` (naming the file and the joint or link) or
+:class:`faultkin.errors.MeshError` (naming the mesh file).
+
+Example::
+
+    >>> robot = faultkin.load_urdf("panda.urdf", tip="panda_hand_tcp")
+    >>> faultkin.measures(robot, q, faultkin.Calibration(0.01), robot.link_objects("collision"))
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core
+from ._mesh import closed, load_mesh
+from .errors import FaultkinError, MeshError, URDFError
+
+__all__ = ["load_urdf", "resolve_filename"]
+
+_ACTUATED = {"revolute": "R", "continuous": "R", "prismatic": "P"}
+_KNOWN = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
+
+
+@dataclass
+class _Parsed:
+    path: str
+    links: dict  # name -> yourdfpy Link
+    joints: dict  # name -> yourdfpy Joint
+    child_joint: dict  # child link name -> joint
+    children: dict  # parent link name -> [joints]
+    name: str
+
+
+def _parse(path: str) -> _Parsed:
+    if not os.path.isfile(path):
+        raise URDFError(f"URDF file not found: {path}")
+    from lxml import etree
+
+    try:  # yourdfpy silently recovers from broken XML: check it strictly first
+        root = etree.parse(path, parser=etree.XMLParser(recover=False)).getroot()
+    except etree.XMLSyntaxError as exc:
+        raise URDFError(f"{path}: malformed XML: {exc}") from exc
+    if root.tag != "robot":
+        raise URDFError(f"{path}: the root element is <{root.tag}>, not <robot>")
+    import yourdfpy
+
+    try:
+        model = yourdfpy.URDF._parse_robot(xml_element=root)
+    except Exception as exc:  # missing attributes, unparsable numbers, empty <geometry>
+        raise URDFError(f"{path}: cannot read the URDF ({type(exc).__name__}: {exc})") from exc
+    links: dict = {}
+    for link in model.links:
+        if link.name in links:
+            raise URDFError(f"{path}: link {link.name!r} is defined twice")
+        links[link.name] = link
+    joints: dict = {}
+    child_joint: dict = {}
+    children: dict = {name: [] for name in links}
+    for j in model.joints:
+        if j.name in joints:
+            raise URDFError(f"{path}: joint {j.name!r} is defined twice")
+        if j.type not in _KNOWN:
+            raise URDFError(f"{path}: joint {j.name!r} has unknown type {j.type!r}")
+        for role, link in (("parent", j.parent), ("child", j.child)):
+            if link not in links:
+                raise URDFError(
+                    f"{path}: joint {j.name!r} names {role} link {link!r}, which is not defined"
+                )
+        if j.child in child_joint:
+            raise URDFError(
+                f"{path}: closed kinematic loop: link {j.child!r} is the child of joints "
+                f"{child_joint[j.child].name!r} and {j.name!r}; only trees can be imported"
+            )
+        joints[j.name] = j
+        child_joint[j.child] = j
+        children[j.parent].append(j)
+    return _Parsed(path, links, joints, child_joint, children, model.name or os.path.basename(path))
+
+
+def _root(p: _Parsed) -> str:
+    roots = [name for name in p.links if name not in p.child_joint]
+    if len(roots) == 1:
+        return roots[0]
+    if not roots:
+        raise URDFError(f"{p.path}: closed kinematic loop: every link has a parent joint")
+    raise URDFError(f"{p.path}: several root links {roots}; pass base= to choose one")
+
+
+def _subtree(p: _Parsed, base: str) -> list[str]:
+    """Links below ``base`` (itself included), parents before children; detects cycles."""
+    order, stack, seen = [], [base], set()
+    while stack:
+        link = stack.pop()
+        if link in seen:
+            raise URDFError(f"{p.path}: closed kinematic loop through link {link!r}")
+        seen.add(link)
+        order.append(link)
+        stack.extend(j.child for j in reversed(p.children[link]))
+    return order
+
+
+def _path(p: _Parsed, base: str, tip: str) -> list:
+    joints, link = [], tip
+    while link != base:
+        j = p.child_joint.get(link)
+        if j is None:
+            raise URDFError(f"{p.path}: tip link {tip!r} is not below base link {base!r}")
+        joints.append(j)
+        link = j.parent
+    return joints[::-1]
+
+
+def _origin(j) -> np.ndarray:
+    return np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+
+
+def _axis(p: _Parsed, j) -> np.ndarray:
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+    norm = float(np.linalg.norm(axis))
+    if not np.all(np.isfinite(axis)) or norm < 1e-12:
+        raise URDFError(f"{p.path}: joint {j.name!r} has a zero or non-finite axis {axis.tolist()}")
+    return axis / norm
+
+
+def _motion(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
+    T = np.eye(4)
+    if kind == "P":
+        T[:3, 3] = axis * value
+    else:  # Rodrigues
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        T[:3, :3] = np.eye(3) + np.sin(value) * K + (1 - np.cos(value)) * K @ K
+    return T
+
+
+def _limits(p: _Parsed, j) -> tuple[float, float]:
+    if j.type == "continuous":
+        return -np.inf, np.inf
+    lim = j.limit
+    if lim is None or lim.lower is None or lim.upper is None:
+        # URDF requires <limit lower upper> on revolute and prismatic joints
+        raise URDFError(
+            f"{p.path}: {j.type} joint {j.name!r} has no <limit lower=... upper=...> "
+            "(make it 'continuous' if it is unbounded)"
+        )
+    lo, hi = float(lim.lower), float(lim.upper)
+    if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
+        raise URDFError(f"{p.path}: joint {j.name!r} has invalid limits lower={lo}, upper={hi}")
+    return lo, hi
+
+
+def _held_values(p: _Parsed, off_chain: list, chain_names: set, q_fixed) -> dict[str, float]:
+    """Values of the off-chain moving joints (``q_fixed``, mimics resolved)."""
+    if q_fixed is not None and not isinstance(q_fixed, Mapping):
+        raise URDFError(f"q_fixed must map joint names to values, got {type(q_fixed).__name__}")
+    q_fixed = dict(q_fixed or {})
+    movable = {j.name: j for j in off_chain if j.type in _ACTUATED}
+    for name in q_fixed:
+        if name in chain_names:
+            raise URDFError(
+                f"{p.path}: q_fixed names joint {name!r}, which is on the chain (a robot joint)"
+            )
+        if name not in movable:
+            raise URDFError(
+                f"{p.path}: q_fixed names {name!r}, which is not a moving joint off the chain; "
+                f"those are: {sorted(movable) or 'none'}"
+            )
+    values: dict[str, float] = {}
+    for name, j in movable.items():
+        if j.mimic is not None:
+            if name in q_fixed:
+                raise URDFError(
+                    f"{p.path}: joint {name!r} mimics {j.mimic.joint!r}; set that one in q_fixed"
+                )
+            continue
+        lo, hi = _limits(p, j)
+        if name in q_fixed:
+            v = float(q_fixed[name])
+            if not (np.isfinite(v) and lo <= v <= hi):
+                raise URDFError(
+                    f"{p.path}: q_fixed[{name!r}] = {v} is outside the joint limits [{lo}, {hi}]"
+                )
+        else:  # zero, or the nearest limit when zero is outside them
+            v = float(np.clip(0.0, lo, hi))
+        values[name] = v
+    for name, j in movable.items():
+        if j.mimic is None:
+            continue
+        master = j.mimic.joint
+        if master in chain_names:
+            raise URDFError(
+                f"{p.path}: mimic joint {name!r} follows chain joint {master!r}; a link that moves "
+                "with a chain joint but is not on the chain cannot be represented"
+            )
+        if master not in values:
+            raise URDFError(
+                f"{p.path}: mimic joint {name!r} follows {master!r}, which is not a held joint"
+            )
+        mult = 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier)
+        off = 0.0 if j.mimic.offset is None else float(j.mimic.offset)
+        values[name] = mult * values[master] + off
+    return values
+
+
+def resolve_filename(
+    filename: str, urdf_path: str, package_dirs: Sequence[str] | None = None
+) -> str:
+    """The local path of a mesh ``filename`` of a URDF: ``package://PKG/rest`` is looked up as
+    ``DIR/PKG/rest`` or ``DIR/rest`` (when DIR is named PKG) for each DIR of ``package_dirs``,
+    then of the URDF's directory and its parents; ``file://`` and relative paths resolve against
+    the URDF's directory. MeshError if nothing exists."""
+    here = os.path.dirname(os.path.abspath(urdf_path))
+    if filename.startswith("package://"):
+        rest = filename[len("package://") :]
+        pkg, _, sub = rest.partition("/")
+        dirs = [os.fspath(d) for d in (package_dirs or [])]
+        d = here
+        while True:
+            dirs.append(d)
+            parent = os.path.dirname(d)
+            if parent == d:
+                break
+            d = parent
+        for d in dirs:
+            for cand in (
+                os.path.join(d, pkg, sub),
+                os.path.join(d, sub) if os.path.basename(d) == pkg else None,
+            ):
+                if cand and os.path.isfile(cand):
+                    return cand
+        raise MeshError(
+            f"mesh {filename!r} of {urdf_path}: package {pkg!r} not found "
+            f"(searched {dirs[: len(package_dirs or []) + 1]} and the URDF's parents; "
+            "pass package_dirs)"
+        )
+    if filename.startswith("file://"):
+        filename = filename[len("file://") :]
+    full = filename if os.path.isabs(filename) else os.path.join(here, filename)
+    if not os.path.isfile(full):
+        raise MeshError(f"mesh file not found: {full} (referenced by {urdf_path})")
+    return full
+
+
+class _Geometry:
+    """Moments of URDF geometry elements, caching closed meshes by file."""
+
+    def __init__(self, p: _Parsed, package_dirs):
+        self.p, self.package_dirs, self.cache = p, package_dirs, {}
+
+    def moments(self, element, link: str):
+        g = element.geometry
+        T = np.eye(4) if element.origin is None else np.asarray(element.origin, dtype=float)
+        if g is None:
+            raise URDFError(f"{self.p.path}: link {link!r} has a <geometry> with no shape")
+        if g.box is not None:
+            m = _core.Moments.box(np.asarray(g.box.size, dtype=float))
+        elif g.cylinder is not None:
+            h = float(g.cylinder.length) / 2.0
+            m = _core.Moments.cylinder((0.0, 0.0, -h), (0.0, 0.0, h), float(g.cylinder.radius))
+        elif g.sphere is not None:
+            m = _core.Moments.sphere((0.0, 0.0, 0.0), float(g.sphere.radius))
+        elif g.mesh is not None:
+            m = self.mesh(g.mesh)
+        else:
+            raise URDFError(f"{self.p.path}: link {link!r} has a <geometry> with no known shape")
+        return m.transformed(T)
+
+    def mesh(self, mesh):
+        path = resolve_filename(mesh.filename, self.p.path, self.package_dirs)
+        if path not in self.cache:
+            loaded, name = load_mesh(path)
+            self.cache[path] = closed(loaded, name)
+        solid = self.cache[path]
+        scale = mesh.scale
+        if scale is not None:
+            s = np.broadcast_to(np.asarray(scale, dtype=float), (3,))
+            if not np.all(np.isfinite(s)) or np.any(s == 0):
+                raise MeshError(f"mesh {path}: invalid scale {s.tolist()}")
+            if not np.allclose(s, 1.0):
+                solid = solid.copy()
+                solid.apply_transform(np.diag([*s, 1.0]))
+                if np.prod(s) < 0:
+                    solid.invert()
+        try:
+            return _core.Moments.from_mesh(solid)
+        except FaultkinError as exc:
+            raise MeshError(f"mesh {path}: {exc}") from exc
+
+
+def _inertial(link) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """(mass, com, inertia about the com) of a URDF link in its own frame, or None."""
+    it = link.inertial
+    if it is None or it.mass is None:
+        return None
+    T = np.eye(4) if it.origin is None else np.asarray(it.origin, dtype=float)
+    inertia = np.zeros((3, 3)) if it.inertia is None else np.asarray(it.inertia, dtype=float)
+    R = T[:3, :3]
+    return float(it.mass), T[:3, 3].copy(), R @ inertia @ R.T
+
+
+def combine_inertials(parts: Sequence[tuple[float, np.ndarray, np.ndarray]]):
+    """Mass, centre of mass and inertia about the combined centre of mass of rigid parts, each
+    ``(mass, com (3,), inertia about its com (3, 3))`` in one frame (parallel-axis theorem)."""
+    mass = float(sum(m for m, _, _ in parts))
+    if mass <= 0:
+        return 0.0, np.zeros(3), sum((i for _, _, i in parts), np.zeros((3, 3)))
+    com = sum(m * c for m, c, _ in parts) / mass
+    inertia = np.zeros((3, 3))
+    for m, c, i in parts:
+        d = c - com
+        inertia += i + m * (d @ d * np.eye(3) - np.outer(d, d))
+    return mass, com, inertia
+
+
+def load_urdf(
+    path,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str] | None = None,
+    q_fixed: Mapping[str, float] | None = None,
+    objects: Sequence[str] = ("collision",),
+    name: str | None = None,
+):
+    """Robot of the serial chain from link ``base`` (default the URDF's root) to link ``tip``
+    (default the unique leaf below ``base``) of the URDF file ``path``.
+
+    ``package_dirs``: directories searched for ``package://`` meshes (see
+    :func:`resolve_filename`). ``q_fixed``: ``{joint name: value}`` for the moving joints off
+    the chain (default 0, or the nearest limit when 0 is outside the limits; mimic joints follow
+    their master). ``objects``: the object sets to build from the link geometry, among
+    ``"collision"`` and ``"visual"`` (visual meshes are often open surfaces, so they are asked
+    for explicitly). Returns a :class:`faultkin.Robot` whose ``link_objects("collision")`` are
+    the summed collision geometry of each link, at density 1, in link frames.
+
+    Raises URDFError for malformed XML, closed loops, mimic/floating/planar joints where they
+    cannot be represented, several leaves without ``tip``; MeshError for missing or open meshes.
+    """
+    path = os.fspath(path)
+    p = _parse(path)
+    base = base if base is not None else _root(p)
+    if base not in p.links:
+        raise URDFError(f"{path}: base link {base!r} is not defined")
+    subtree = _subtree(p, base)
+    if tip is None:
+        leaves = [link for link in subtree if not p.children[link]]
+        if len(leaves) != 1:
+            raise URDFError(
+                f"{path}: several leaf links {leaves}; pass tip= to choose the chain's end"
+            )
+        tip = leaves[0]
+    if tip not in p.links:
+        raise URDFError(f"{path}: tip link {tip!r} is not defined")
+    path_joints = _path(p, base, tip)
+    for j in path_joints:
+        if j.type in ("floating", "planar"):
+            raise URDFError(
+                f"{path}: joint {j.name!r} on the chain is {j.type}; only revolute, continuous, "
+                "prismatic and fixed joints are supported"
+            )
+        if j.mimic is not None:
+            raise URDFError(
+                f"{path}: joint {j.name!r} on the chain mimics {j.mimic.joint!r}; "
+                "mimic joints cannot be chain joints"
+            )
+    actuated = [j for j in path_joints if j.type in _ACTUATED]
+    if not actuated:
+        raise URDFError(
+            f"{path}: no revolute, continuous or prismatic joint between {base!r} and {tip!r}"
+        )
+    chain_names = {j.name for j in actuated}
+    on_path = {j.name for j in path_joints}
+    off_chain = [
+        p.child_joint[link] for link in subtree[1:] if p.child_joint[link].name not in on_path
+    ]
+    for j in off_chain:
+        if j.type in ("floating", "planar"):
+            raise URDFError(
+                f"{path}: joint {j.name!r} (below {base!r}) is {j.type}; it cannot be held rigid"
+            )
+    held = _held_values(p, off_chain, chain_names, q_fixed)
+
+    # Placements: fixed joints accumulate into the next actuated joint's origin.
+    types, origins, axes, qlim = [], [], [], []
+    acc = np.eye(4)
+    owner_of: dict[str, tuple[int, np.ndarray]] = {}  # link -> (chain link index, T link->owner)
+    for j in path_joints:
+        if j.type in _ACTUATED:
+            types.append(_ACTUATED[j.type])
+            origins.append(acc @ _origin(j))
+            axes.append(_axis(p, j))
+            qlim.append(_limits(p, j))
+            acc = np.eye(4)
+            owner_of[j.child] = (len(types) - 1, np.eye(4))
+        else:
+            acc = acc @ _origin(j)
+            if types:
+                owner_of[j.child] = (len(types) - 1, acc.copy())
+    tool = acc
+    # Every other link below base: nearest chain ancestor, through joints held at q_fixed.
+    for link in subtree[1:]:
+        if link in owner_of:
+            continue
+        j = p.child_joint[link]
+        if j.parent not in owner_of:
+            continue  # hangs off the base: moves with no joint
+        k, T_parent = owner_of[j.parent]
+        T = T_parent @ _origin(j)
+        if j.type in _ACTUATED:
+            T = T @ _motion(_ACTUATED[j.type], _axis(p, j), held[j.name])
+        owner_of[link] = (k, T)
+
+    n = len(types)
+    members: list[list[tuple[str, np.ndarray]]] = [[] for _ in range(n)]
+    for link in subtree:
+        if link in owner_of:
+            k, T = owner_of[link]
+            members[k].append((link, T))
+
+    masses, coms, inertias = np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3, 3))
+    for k in range(n):
+        parts = []
+        for link, T in members[k]:
+            it = _inertial(p.links[link])
+            if it is not None:
+                m, c, inertia = it
+                R = T[:3, :3]
+                parts.append((m, R @ c + T[:3, 3], R @ inertia @ R.T))
+        if parts:
+            masses[k], coms[k], inertias[k] = combine_inertials(parts)
+        if masses[k] < 0 or not np.all(np.isfinite(inertias[k])):
+            raise URDFError(
+                f"{path}: link {members[k][0][0]!r} has a negative or non-finite inertial"
+            )
+
+    link_names = [base] + [j.child for j in actuated]
+    try:
+        robot = _core.Robot.from_placements(
+            "".join(types),
+            np.array(origins),
+            np.array(axes),
+            qlim=np.ascontiguousarray(np.array(qlim).T),
+            masses=masses,
+            coms=coms,
+            inertias=inertias,
+            name=name or p.name,
+            tool=tool,
+            joint_names=[j.name for j in actuated],
+            link_names=link_names,
+        )
+    except FaultkinError as exc:
+        raise URDFError(f"{path}: {exc}") from exc
+
+    geometry = _Geometry(p, package_dirs)
+    for source in objects:
+        if source not in ("collision", "visual"):
+            raise URDFError(
+                f"objects: unknown object set {source!r}; choose among 'collision', 'visual'"
+            )
+        seq = []
+        for k in range(n):
+            parts = []
+            for link, T in members[k]:
+                elements = (
+                    p.links[link].collisions if source == "collision" else p.links[link].visuals
+                )
+                parts.extend(geometry.moments(e, link).transformed(T) for e in elements)
+            seq.append(sum(parts[1:], parts[0]) if parts else None)
+        robot = robot.with_objects(source, seq)
+    return robot
