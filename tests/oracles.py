@@ -440,3 +440,24 @@ def random_object(rng: np.random.Generator):
         parts.append((M.transformed(pose), apply(pose, pts), w))
     M = sum(p[0] for p in parts)
     return M, np.vstack([p[1] for p in parts]), np.concatenate([p[2] for p in parts])
+
+
+def smooth_free_swing_q(rng, chain, robot, gravity, tries=200):
+    """A configuration where every free swing is differentiable: the unclipped swing is not
+    within 0.05 rad of the branch switch at ±π, nor within 0.02 of a limit (where clipping
+    starts). The unclipped swing comes from a copy of the robot without revolute limits."""
+    import faultkin
+
+    revolute = np.array([t == "R" for t in chain.types])
+    lo, hi = chain.qlim
+    unbounded = robot.with_qlim(
+        np.vstack([np.where(revolute, -np.inf, lo), np.where(revolute, np.inf, hi)])
+    )
+    for _ in range(tries):
+        q = random_q(rng, chain)
+        swing = faultkin.FreeSwinging(gravity).errors(unbounded, q)[revolute]
+        target = q[revolute] + swing
+        margin = np.minimum(np.abs(target - lo[revolute]), np.abs(target - hi[revolute]))
+        if np.all(np.abs(swing) < np.pi - 0.05) and np.all(margin > 0.02):
+            return q
+    raise AssertionError("no smooth configuration found")
