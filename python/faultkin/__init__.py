@@ -27,6 +27,8 @@ from ._core import (
     point_error,
 )
 from .errors import FaultkinError
+from .robotfile import load, to_toml
+from .urdf import load_urdf
 
 __all__ = [
     "Calibration",
@@ -38,6 +40,8 @@ __all__ = [
     "Robot",
     "__version__",
     "errors",
+    "load",
+    "load_urdf",
     "measures",
     "measures_and_gradient",
     "measures_gradient",
@@ -45,4 +49,5 @@ __all__ = [
     "object_measure",
     "object_measure_gradient",
     "point_error",
+    "to_toml",
 ]
