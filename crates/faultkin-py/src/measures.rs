@@ -4,13 +4,34 @@ use faultkin::{batched, Phi};
 use pyo3::prelude::*;
 
 use crate::convert::{batch_array, configs, vector3};
-use crate::errors::{detached, ok};
+use crate::errors::{detached, invalid, ok};
 use crate::failure;
 use crate::moments::{objects as read_objects, PyMoments};
 use crate::robot::PyRobot;
 
 fn phi(py: Python<'_>, name: &str) -> PyResult<Phi> {
     ok(py, Phi::parse(name))
+}
+
+/// A 0-based joint or link index; anything but an int in `0..n` is an `InvalidArgumentError`
+/// that names the argument (pyo3's own conversion would raise OverflowError or TypeError).
+fn index(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<usize> {
+    let ty = || obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
+    let Ok(v) = obj.extract::<i64>() else {
+        return Err(invalid(py, format!("{what} must be an integer index, got {}", ty())));
+    };
+    match usize::try_from(v) {
+        Ok(u) if u < n => Ok(u),
+        _ => Err(invalid(py, format!("{what} = {v} is out of range for a robot with {n} joints (valid: 0..{})", n - 1))),
+    }
+}
+
+/// The object's moments; `InvalidArgumentError` for anything else (None included).
+fn moments_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyMoments> {
+    obj.extract::<PyMoments>().map_err(|_| {
+        let ty = obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
+        invalid(py, format!("moments must be a faultkin.Moments, got {ty}"))
+    })
 }
 
 /// Point error ``e_i`` (EM eq. 1): how far the point ``r`` (3,), fixed in the frame of link
@@ -24,13 +45,14 @@ pub fn point_error<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
     q: &Bound<'py, PyAny>,
-    i: usize,
-    k: usize,
+    i: &Bound<'py, PyAny>,
+    k: &Bound<'py, PyAny>,
     r: &Bound<'py, PyAny>,
     failure: &Bound<'py, PyAny>,
     phi: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
+    let (i, k) = (index(py, i, "i (joint index)", rob.n())?, index(py, k, "k (link index)", rob.n())?);
     let c = configs(py, q, rob.n())?;
     let r = vector3(py, r, "r")?;
     let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
@@ -49,17 +71,18 @@ pub fn object_measure<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
     q: &Bound<'py, PyAny>,
-    i: usize,
-    k: usize,
-    moments: PyMoments,
+    i: &Bound<'py, PyAny>,
+    k: &Bound<'py, PyAny>,
+    moments: &Bound<'py, PyAny>,
     failure: &Bound<'py, PyAny>,
     phi: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
+    let (i, k) = (index(py, i, "i (joint index)", rob.n())?, index(py, k, "k (link index)", rob.n())?);
+    let m = moments_arg(py, moments)?.inner;
     let c = configs(py, q, rob.n())?;
     let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
     let p = self::phi(py, phi)?;
-    let m = moments.inner;
     let out = detached(py, || batched::object_measure(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
     batch_array(py, out, &c, &[])
 }
@@ -72,18 +95,19 @@ pub fn object_measure_gradient<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
     q: &Bound<'py, PyAny>,
-    i: usize,
-    k: usize,
-    moments: PyMoments,
+    i: &Bound<'py, PyAny>,
+    k: &Bound<'py, PyAny>,
+    moments: &Bound<'py, PyAny>,
     failure: &Bound<'py, PyAny>,
     phi: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
     let n = rob.n();
+    let (i, k) = (index(py, i, "i (joint index)", n)?, index(py, k, "k (link index)", n)?);
+    let m = moments_arg(py, moments)?.inner;
     let c = configs(py, q, n)?;
     let mode = failure::extract(py, failure)?.resolve(py, n)?;
     let p = self::phi(py, phi)?;
-    let m = moments.inner;
     let out = detached(py, || batched::object_measure_gradient(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
     batch_array(py, out, &c, &[n])
 }

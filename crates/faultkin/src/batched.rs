@@ -20,6 +20,12 @@ fn check_batch(robot: &Robot, qs: &[f64], rows: usize) -> Result<()> {
             format!("{} values", qs.len()),
         ));
     }
+    // Named here with its row, which the per-row check inside a batch cannot know.
+    if let Some(p) = qs.iter().position(|v| !v.is_finite()) {
+        let n = robot.n();
+        let what = if rows == 1 { format!("q[{p}]") } else { format!("q[{}, {}]", p / n, p % n) };
+        return Err(FaultkinError::NotFinite { what, value: qs[p] });
+    }
     Ok(())
 }
 
@@ -45,7 +51,7 @@ pub fn write_transform(t: &IsometryMatrix3<f64>, out: &mut [f64]) {
     }
 }
 
-fn row<'a>(qs: &'a [f64], n: usize, r: usize) -> &'a [f64] {
+fn row(qs: &[f64], n: usize, r: usize) -> &[f64] {
     &qs[r * n..(r + 1) * n]
 }
 

@@ -1,0 +1,328 @@
+"""Bad input raises a typed faultkin.errors exception whose message names the culprit: never a
+crash, a PanicException, or a bare TypeError/OverflowError from the binding layer."""
+
+import faultkin
+import numpy as np
+import pytest
+import trimesh
+from faultkin import errors
+
+ROBOT = faultkin.models.planar([1.0, 1.0, 1.0])
+M = faultkin.Moments.sphere((0, 0, 0), 0.1)
+OBJS = [M, None, M]
+CAL = faultkin.Calibration(0.1)
+Q = [0.1, 0.2, 0.3]
+E = np.eye(4)
+SHEAR = np.array([[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+BOTTOM = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1.0]])
+Z = np.array([[0, 0, 1.0]])
+with_inf = np.r_[np.zeros((99, 3)), [[0, 0, np.inf]]]
+
+CASES = {
+    # wrong shapes
+    "q too short": (
+        lambda: faultkin.measures(ROBOT, [0, 0], CAL, OBJS),
+        errors.DimensionError,
+        r"q: .*\(3,\).*got \(2,\)",
+    ),
+    "q 3-d": (
+        lambda: faultkin.measures_gradient(ROBOT, np.zeros((2, 2, 3)), CAL, OBJS),
+        errors.DimensionError,
+        r"q: .*\(2, 2, 3\)",
+    ),
+    "q not numbers": (
+        lambda: ROBOT.fkine("abc"),
+        errors.InvalidArgumentError,
+        r"^q must be an array of numbers",
+    ),
+    "fkine q length": (lambda: ROBOT.fkine(np.zeros(4)), errors.DimensionError, r"q: .*got \(4,\)"),
+    "frames q 3-d": (lambda: ROBOT.frames(np.zeros((1, 1, 3))), errors.DimensionError, r"q: "),
+    "r shape": (
+        lambda: faultkin.point_error(ROBOT, Q, 0, 1, (0, 0), CAL),
+        errors.DimensionError,
+        r"^r: .*\(3,\)",
+    ),
+    "gravity shape": (lambda: faultkin.FreeSwinging((0, 0)), errors.DimensionError, r"^gravity"),
+    "locked length": (
+        lambda: faultkin.measures(ROBOT, Q, faultkin.Locked([0, 0]), OBJS),
+        errors.DimensionError,
+        r"q_locked",
+    ),
+    "calibration length": (
+        lambda: faultkin.measures(ROBOT, Q, faultkin.Calibration([0, 0]), OBJS),
+        errors.DimensionError,
+        r"calibration offsets",
+    ),
+    "joint errors width": (
+        lambda: faultkin.measures(ROBOT, Q, faultkin.JointErrors(np.zeros((4, 2))), OBJS),
+        errors.DimensionError,
+        r"JointErrors errors",
+    ),
+    "joint errors rows": (
+        lambda: faultkin.measures(
+            ROBOT, np.zeros((4, 3)), faultkin.JointErrors(np.zeros((3, 3))), OBJS
+        ),
+        errors.DimensionError,
+        r"joint errors.*4 rows",
+    ),
+    "jacobian shape": (
+        lambda: faultkin.JointErrors(np.zeros(3), np.zeros((3, 2))),
+        errors.DimensionError,
+        r"^jacobian",
+    ),
+    "dh rows shape": (
+        lambda: faultkin.Robot.from_dh(np.zeros((3, 3))),
+        errors.DimensionError,
+        r"^rows: .*\(n, 4\)",
+    ),
+    "joint types length": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), joint_types="RRR"),
+        errors.DimensionError,
+        r"joint_types",
+    ),
+    "qlim shape": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), qlim=np.zeros((2, 3))),
+        errors.DimensionError,
+        r"^qlim",
+    ),
+    "masses length": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), masses=[1.0]),
+        errors.DimensionError,
+        r"^masses",
+    ),
+    "transform shape": (lambda: M.transformed(np.eye(3)), errors.DimensionError, r"^T: .*\(4, 4\)"),
+    # NaN and infinity
+    "q NaN": (
+        lambda: faultkin.measures(ROBOT, [0, np.nan, 0], CAL, OBJS),
+        errors.NotFiniteError,
+        r"q\[1\] must be finite",
+    ),
+    "q inf in a batch": (
+        lambda: faultkin.measures(ROBOT, with_inf, CAL, OBJS),
+        errors.NotFiniteError,
+        r"q\[99, 2\] must be finite",
+    ),
+    "jacob0 NaN": (lambda: ROBOT.jacob0([0, np.nan, 0]), errors.NotFiniteError, r"q\[1\]"),
+    "offsets NaN": (
+        lambda: faultkin.measures(ROBOT, Q, faultkin.Calibration([0, np.nan, 0]), OBJS),
+        errors.NotFiniteError,
+        r"calibration offsets\[1\]",
+    ),
+    "r NaN": (
+        lambda: faultkin.point_error(ROBOT, Q, 0, 1, (0, np.nan, 0), CAL),
+        errors.NotFiniteError,
+        r"r\[1\]",
+    ),
+    "gravity NaN": (
+        lambda: faultkin.FreeSwinging((0, 0, np.nan)),
+        errors.NotFiniteError,
+        r"gravity",
+    ),
+    "DH NaN": (
+        lambda: faultkin.Robot.from_dh(np.array([[0, np.nan, 0, 0.0]])),
+        errors.NotFiniteError,
+        r"DH row 0",
+    ),
+    "tool NaN": (
+        lambda: ROBOT.with_tool(np.full((4, 4), np.nan)),
+        errors.NotFiniteError,
+        r"^T must be finite",
+    ),
+    # indices out of range
+    "joint index": (
+        lambda: faultkin.point_error(ROBOT, Q, 3, 1, (0, 0, 0), CAL),
+        errors.InvalidArgumentError,
+        r"joint index.* 3 is out of range.*0\.\.2",
+    ),
+    "link index": (
+        lambda: faultkin.object_measure(ROBOT, Q, 0, 5, M, CAL),
+        errors.InvalidArgumentError,
+        r"link index.* 5 is out of range",
+    ),
+    "negative index": (
+        lambda: faultkin.object_measure(ROBOT, Q, -1, 2, M, CAL),
+        errors.InvalidArgumentError,
+        r"joint index.* -1 is out of range",
+    ),
+    "float index": (
+        lambda: faultkin.object_measure_gradient(ROBOT, Q, 1.5, 2, M, CAL),
+        errors.InvalidArgumentError,
+        r"i \(joint index\) must be an integer",
+    ),
+    "gradient link index": (
+        lambda: faultkin.object_measure_gradient(ROBOT, Q, 0, 3, M, CAL),
+        errors.InvalidArgumentError,
+        r"link index.* 3 is out of range",
+    ),
+    # empty robots
+    "empty DH table": (
+        lambda: faultkin.Robot.from_dh(np.zeros((0, 4))),
+        errors.DimensionError,
+        r"^rows",
+    ),
+    "no joint types": (
+        lambda: faultkin.Robot.from_placements("", np.zeros((0, 4, 4)), np.zeros((0, 3))),
+        errors.InvalidModelError,
+        r"at least one joint",
+    ),
+    # non-rigid transforms
+    "scaled base": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), base=2 * E),
+        errors.InvalidArgumentError,
+        r"^base is not a rigid",
+    ),
+    "sheared base": (lambda: ROBOT.with_base(SHEAR), errors.InvalidArgumentError, r"not a rigid"),
+    "reflection": (
+        lambda: ROBOT.with_base(np.diag([1, 1, -1, 1.0])),
+        errors.InvalidArgumentError,
+        r"not a rigid",
+    ),
+    "projective row": (
+        lambda: ROBOT.with_tool(BOTTOM),
+        errors.InvalidArgumentError,
+        r"not a rigid",
+    ),
+    "scaled moments transform": (
+        lambda: M.transformed(np.diag([2, 1, 1, 1.0])),
+        errors.InvalidArgumentError,
+        r"^T is not a rigid",
+    ),
+    "scaled origin": (
+        lambda: faultkin.Robot.from_placements("R", 2 * E[None], Z),
+        errors.InvalidArgumentError,
+        r"origins\[0\]",
+    ),
+    # other model errors
+    "zero axis": (
+        lambda: faultkin.Robot.from_placements("R", E[None], np.zeros((1, 3))),
+        errors.InvalidModelError,
+        r"axes\[0\] has zero length",
+    ),
+    "crossed limits": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), qlim=[[0, 1], [1, 0]]),
+        errors.InvalidModelError,
+        r"joint 1: lower limit 1",
+    ),
+    "negative mass": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), masses=[1, -1]),
+        errors.InvalidModelError,
+        r"joint 1: link mass",
+    ),
+    "joint type letter": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), joint_types="RX"),
+        errors.InvalidArgumentError,
+        r"'X'",
+    ),
+    "convention": (
+        lambda: faultkin.Robot.from_dh(np.zeros((2, 4)), convention="weird"),
+        errors.InvalidArgumentError,
+        r"convention.*weird",
+    ),
+    # objects
+    "objects too short": (
+        lambda: faultkin.measures(ROBOT, Q, CAL, OBJS[:2]),
+        errors.DimensionError,
+        r"objects: expected 3 entries.*got 2",
+    ),
+    "objects too long": (
+        lambda: faultkin.measures_gradient(ROBOT, Q, CAL, OBJS + [M]),
+        errors.DimensionError,
+        r"objects: expected 3",
+    ),
+    "objects entry": (
+        lambda: faultkin.measures(ROBOT, Q, CAL, [M, 3, M]),
+        errors.InvalidArgumentError,
+        r"objects\[1\] must be a Moments",
+    ),
+    "objects None": (
+        lambda: faultkin.measures(ROBOT, Q, CAL, None),
+        errors.InvalidArgumentError,
+        r"^objects must be",
+    ),
+    "objects single": (
+        lambda: faultkin.measures(ROBOT, Q, CAL, M),
+        errors.InvalidArgumentError,
+        r"got a single Moments",
+    ),
+    "moments None": (
+        lambda: faultkin.object_measure(ROBOT, Q, 0, 2, None, CAL),
+        errors.InvalidArgumentError,
+        r"moments must be a faultkin.Moments, got NoneType",
+    ),
+    # phi and failure
+    "unknown phi": (
+        lambda: faultkin.measures(ROBOT, Q, CAL, OBJS, phi="manhattan"),
+        errors.InvalidArgumentError,
+        r"phi must be .*manhattan",
+    ),
+    "unknown phi (object)": (
+        lambda: faultkin.object_measure(ROBOT, Q, 0, 2, M, CAL, phi="l1"),
+        errors.InvalidArgumentError,
+        r"phi must be",
+    ),
+    "failure type": (
+        lambda: faultkin.measures(ROBOT, Q, "locked", OBJS),
+        errors.InvalidArgumentError,
+        r"failure must be .*got str",
+    ),
+    "given errors without jacobian": (
+        lambda: faultkin.measures_gradient(ROBOT, Q, faultkin.JointErrors([0.1] * 3), OBJS),
+        errors.InvalidArgumentError,
+        r"pass `jacobian`",
+    ),
+    # meshes
+    "missing mesh file": (
+        lambda: faultkin.Moments.from_mesh("/nonexistent/link.stl"),
+        errors.MeshError,
+        r"/nonexistent/link.stl",
+    ),
+    "not a mesh": (lambda: faultkin.Moments.from_mesh(5), errors.MeshError, r"no triangle mesh"),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_bad_input_raises_a_typed_error_naming_the_culprit(name):
+    call, kind, message = CASES[name]
+    with pytest.raises(kind, match=message) as info:
+        call()
+    assert isinstance(info.value, errors.FaultkinError)
+    assert isinstance(info.value, ValueError)  # every one of these is a bad argument
+
+
+def test_non_watertight_mesh_file_is_a_mesh_error(tmp_path):
+    """A surface that cannot be closed has no volume: MeshError naming the file."""
+    sheet = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.2]], [[0, 1, 2], [1, 3, 2]])
+    path = tmp_path / "sheet.stl"
+    sheet.export(path)
+    with pytest.raises(errors.MeshError, match=r"sheet\.stl.*not a closed surface"):
+        faultkin.Moments.from_mesh(str(path))
+    junk = tmp_path / "junk.stl"
+    junk.write_text("solid nothing here\n")
+    with pytest.raises(errors.MeshError, match=r"junk\.stl"):
+        faultkin.Moments.from_mesh(str(junk))
+
+
+def test_a_mesh_with_a_small_hole_is_repaired_exactly(tmp_path):
+    """One triangle missing from a box: a planar hole that filling closes exactly."""
+    box = trimesh.creation.box(extents=(0.3, 0.2, 0.1))
+    holed = trimesh.Trimesh(box.vertices, box.faces[1:], process=False)
+    assert not holed.is_watertight
+    path = tmp_path / "holed.stl"
+    holed.export(path)
+    M = faultkin.Moments.from_mesh(str(path))
+    # STL stores float32 vertices: agreement to ~1e-7 relative
+    np.testing.assert_allclose(M.m, 0.3 * 0.2 * 0.1, rtol=1e-6)
+    np.testing.assert_allclose(M.S, faultkin.Moments.box((0.3, 0.2, 0.1)).S, rtol=1e-5, atol=1e-11)
+
+
+def test_errors_in_a_batch_do_not_crash_the_parallel_pool():
+    """A failing row inside a parallel batch is reported like a single one, and the pool stays
+    usable afterwards."""
+    rows = np.array([[0.3, 0.0, 0.5, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    robot = faultkin.Robot.from_dh(rows, joint_types="RP", masses=[1.0, 1.0])
+    objects = [M, M]
+    Qb = np.random.default_rng(0).uniform(-1, 1, (500, 2))
+    with pytest.raises(errors.InvalidModelError, match="unbounded"):
+        faultkin.measures(robot, Qb, faultkin.FreeSwinging(), objects)
+    out = faultkin.measures(robot, Qb, faultkin.Locked([0.0, 0.0]), objects)
+    assert out.shape == (500, 2) and np.all(np.isfinite(out))
