@@ -60,7 +60,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-__all__ = ["load", "load_toml", "loads_toml", "to_toml", "builtin_names"]
+__all__ = ["load", "load_toml", "loads_toml", "to_toml", "builtin_names", "load_objects"]
 
 _TYPES = {"R": "R", "revolute": "R", "P": "P", "prismatic": "P"}
 _JOINT_KEYS = {
@@ -483,3 +483,46 @@ def to_toml(robot) -> str:
                 f"S = {_matrix(m.S)}",
             ]
     return "\n".join(lines) + "\n"
+
+
+def load_objects(path, robot) -> list:
+    """An objects sequence for ``robot`` from a TOML file with one ``[[links]]`` table per link
+    (base to tip, an empty table for a link without objects), each holding ``[[links.objects]]``
+    shapes as in robot files (box, cylinder, sphere, mesh, moments; xyz/rpy; density)::
+
+        [[links]]
+        [[links.objects]]
+        shape = "box"
+        size = [0.1, 0.1, 0.5]
+        center = [0.0, 0.0, -0.25]
+    """
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise RobotFileError(f"objects file not found: {path}")
+    with open(path, "rb") as f:
+        try:
+            data = tomllib.load(f)
+        except tomllib.TOMLDecodeError as exc:
+            raise RobotFileError(f"{path}: not valid TOML: {exc}") from exc
+    links = data.get("links")
+    extra = set(data) - {"links"}
+    if extra:
+        raise RobotFileError(f"{path}: unknown top-level keys {sorted(extra)} (expected [[links]])")
+    if not isinstance(links, list) or len(links) != robot.n:
+        got = len(links) if isinstance(links, list) else 0
+        raise RobotFileError(
+            f"{path}: expected {robot.n} [[links]] tables "
+            f"(one per link of {robot.name!r}), got {got}"
+        )
+    file_dir = os.path.dirname(os.path.abspath(path))
+    seq = []
+    for k, link in enumerate(links):
+        bad = set(link) - {"objects", "name"}
+        if bad:
+            raise RobotFileError(f"{path}: links[{k}]: unknown keys {sorted(bad)}")
+        parts = [
+            _object(f"{path}: links[{k}].objects[{i}]", s, file_dir)[1]
+            for i, s in enumerate(link.get("objects", []))
+        ]
+        seq.append(sum(parts[1:], parts[0]) if parts else None)
+    return seq

@@ -1,0 +1,405 @@
+"""The ``faultkin`` command: robot summaries, failure measures and the reproduction report.
+
+ROBOT is a built-in name (rrc-k1207i, paredis-5dof, paredis-8dof, planar-N, panda), a robot file
+(.toml) or a URDF (.urdf, with --tip and --package-dir). Bad input exits with status 2 and a
+one-line message; ``--json`` prints machine-readable numbers.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .errors import FaultkinError, InvalidArgumentError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    rich_markup_mode=None,
+    help=(
+        "Fault-tolerant manipulators: Euclidean-space measures of joint failures (English & "
+        "Maciejewski) and fault-tolerant design (Paredis & Khosla).\n\n"
+        "Examples:\n\n"
+        "  faultkin info panda\n\n"
+        "  faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1\n\n"
+        "  faultkin measures arm.urdf --tip tool0 --failure free-swinging --phi path --json\n\n"
+        "  faultkin reproduce all --out report"
+    ),
+)
+
+
+class _Consoles:
+    """Consoles made at print time (so redirected streams are honoured); wide when piped."""
+
+    @property
+    def out(self) -> Console:
+        return Console(width=None if sys.stdout.isatty() else 160)
+
+    @property
+    def err(self) -> Console:
+        return Console(stderr=True, width=None if sys.stderr.isatty() else 160)
+
+
+_c = _Consoles()
+
+RobotArg = Annotated[str, typer.Argument(help="built-in name, robot file (.toml) or URDF (.urdf)")]
+TipOpt = Annotated[str | None, typer.Option("--tip", help="URDF: the chain's last link")]
+PkgOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--package-dir", help="URDF: directory searched for package:// meshes (repeatable)"
+    ),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print JSON instead of tables")]
+
+
+class _BadInput(Exception):
+    pass
+
+
+def _fail(message: str):
+    _c.err.print(f"error: {message}", markup=False, highlight=False, soft_wrap=True)
+    raise typer.Exit(2)
+
+
+def _robot(spec: str, tip, package_dirs):
+    from .robotfile import load
+
+    return load(spec, tip=tip, package_dirs=package_dirs or None)
+
+
+def _floats(text: str, what: str) -> list[float]:
+    try:
+        vals = [float(t) for t in text.replace(",", " ").split()]
+    except ValueError:
+        raise InvalidArgumentError(f"{what}: expected numbers, got {text!r}") from None
+    if not vals or not all(np.isfinite(vals)):
+        raise InvalidArgumentError(f"{what}: expected finite numbers, got {text!r}")
+    return vals
+
+
+def _q(robot, parts: list[str] | None) -> np.ndarray:
+    from .papers.robots import reference_configuration
+
+    if not parts:
+        return reference_configuration(robot)
+    q = np.array([v for p in parts for v in _floats(p, "--q")])
+    if q.shape != (robot.n,):
+        raise InvalidArgumentError(
+            f"--q: robot {robot.name!r} has {robot.n} joints, got {q.size} values"
+        )
+    return q
+
+
+def parse_failure(text: str, robot, q: np.ndarray):
+    """``calibration:VALUE`` (VALUE one number or n numbers), ``locked[:Q,...]`` (locked at the
+    reference configuration, or at the n values given), ``free-swinging[:GX,GY,GZ]`` (gravity
+    in the base frame, default (0, 0, -9.81))."""
+    from . import _core
+    from .papers.robots import reference_configuration
+
+    kind, _, arg = text.partition(":")
+    kind = kind.strip().lower().replace("_", "-")
+    if kind == "calibration":
+        if not arg:
+            raise InvalidArgumentError("--failure calibration needs a value: calibration:0.1")
+        vals = _floats(arg, "--failure calibration")
+        if len(vals) not in (1, robot.n):
+            raise InvalidArgumentError(
+                f"--failure calibration: give 1 or {robot.n} values, got {len(vals)}"
+            )
+        return _core.Calibration(vals[0] if len(vals) == 1 else np.array(vals))
+    if kind == "locked":
+        ql = (
+            reference_configuration(robot)
+            if not arg
+            else np.array(_floats(arg, "--failure locked"))
+        )
+        if ql.shape != (robot.n,):
+            raise InvalidArgumentError(
+                f"--failure locked: give {robot.n} joint values, got {ql.size}"
+            )
+        return _core.Locked(ql)
+    if kind in ("free-swinging", "freeswinging", "free"):
+        g = (0.0, 0.0, -9.81) if not arg else tuple(_floats(arg, "--failure free-swinging"))
+        if len(g) != 3:
+            raise InvalidArgumentError("--failure free-swinging: gravity needs 3 values gx,gy,gz")
+        return _core.FreeSwinging(g)
+    raise InvalidArgumentError(
+        f"--failure: unknown failure {text!r}; "
+        "use calibration:VALUE, locked[:Q,...] or free-swinging[:G]"
+    )
+
+
+def objects_for(robot, spec: str | None, density: float = 1.0):
+    """The objects sequence named by ``spec``: an object set of the robot ("collision",
+    "visual", "inertial", ...), "cylinders" (DH segment cylinders, radius 0.05 m, for any
+    standard-DH robot), or a TOML objects file (see :func:`faultkin.robotfile.load_objects`).
+    Default: collision, else cylinders, else inertial."""
+    from .models import dh_segment_cylinders
+    from .robotfile import load_objects
+
+    if spec is None:
+        spec = next((s for s in ("collision", "cylinders") if s in robot.object_sources), None)
+        if spec is None:
+            spec = "cylinders" if robot.dh is not None and robot.dh[0] == "standard" else "inertial"
+    if spec.lower().endswith(".toml") or os.path.sep in spec:
+        return spec, [None if m is None else m * density for m in load_objects(spec, robot)]
+    if spec == "cylinders" and "cylinders" not in robot.object_sources:
+        return spec, [None if m is None else m * density for m in dh_segment_cylinders(robot)]
+    return spec, robot.link_objects(spec, density)
+
+
+def _fmt(v: float) -> str:
+    return "∞" if v == np.inf else "-∞" if v == -np.inf else f"{v:.6g}"
+
+
+def _handle(fn):
+    """Run ``fn``; bad input becomes a one-line message and exit status 2."""
+    try:
+        return fn()
+    except typer.Exit:
+        raise
+    except (FaultkinError, ValueError) as exc:
+        _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+
+
+@app.command(short_help="Joints, limits, masses and object sets of a robot.")
+def info(robot: RobotArg, tip: TipOpt = None, package_dir: PkgOpt = None, json_: JsonOpt = False):
+    """Joints, types, limits, masses and object sets of ROBOT.
+
+    Examples:  faultkin info rrc-k1207i   |   faultkin info panda --json
+    """
+
+    def run():
+        r = _robot(robot, tip, package_dir)
+        sets = {}
+        for s in r.object_sources:
+            objs = r.link_objects(s)
+            sets[s] = [None if m is None else float(m.m) for m in objs]
+        data = {
+            "name": r.name,
+            "n": r.n,
+            "joint_types": r.joint_types,
+            "joint_names": r.joint_names,
+            "link_names": r.link_names,
+            "qlim": [[None if not np.isfinite(v) else float(v) for v in row] for row in r.qlim],
+            "masses": r.masses.tolist(),
+            "coms": r.coms.tolist(),
+            "dh": None if r.dh is None else {"convention": r.dh[0], "rows": r.dh[1].tolist()},
+            "objects": sets,
+            "tool": r.tool.tolist(),
+        }
+        if json_:
+            print(json.dumps(data, indent=2))
+            return
+        t = Table(title=f"{r.name}: {r.n} joints ({r.joint_types})")
+        for col in ("i", "joint", "type", "moves link", "lower", "upper", "mass (kg)", "com (m)"):
+            t.add_column(
+                col, justify="right" if col in ("i", "lower", "upper", "mass (kg)") else "left"
+            )
+        for k in range(r.n):
+            t.add_row(
+                str(k),
+                r.joint_names[k],
+                "revolute" if r.joint_types[k] == "R" else "prismatic",
+                r.link_names[k + 1],
+                _fmt(r.qlim[0, k]),
+                _fmt(r.qlim[1, k]),
+                f"{r.masses[k]:.4g}",
+                " ".join(f"{c:.4g}" for c in r.coms[k]),
+            )
+        _c.out.print(t)
+        o = Table(
+            title="object sets (volume m of each link's object at density 1; mass for inertial)"
+        )
+        o.add_column("set")
+        for k in range(r.n):
+            o.add_column(str(k), justify="right")
+        for s, ms in sets.items():
+            o.add_row(s, *("—" if m is None else f"{m:.4g}" for m in ms))
+        _c.out.print(o)
+        _c.out.print("indices are 0-based: joint i is the papers' joint i+1", style="dim")
+
+    _handle(run)
+
+
+@app.command(short_help="Failure measures ô_i of every joint (EM eq. 22), --json, --gradient.")
+def measures(
+    robot: RobotArg,
+    q: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--q",
+            help="configuration, n values: --q 0,-1,... (default: mid-range of the limits)",
+        ),
+    ] = None,
+    failure: Annotated[
+        str, typer.Option(help="calibration:VALUE | locked[:Q,...] | free-swinging[:GX,GY,GZ]")
+    ] = "calibration:0.1",
+    phi: Annotated[
+        str, typer.Option(help="point error: path (EM eq. 2) or euclidean (eq. 3)")
+    ] = "euclidean",
+    objects: Annotated[
+        str | None,
+        typer.Option(help="collision | visual | inertial | cylinders | objects FILE (.toml)"),
+    ] = None,
+    density: Annotated[float, typer.Option(help="weighting rho of the objects")] = 1.0,
+    gradient: Annotated[bool, typer.Option("--gradient", help="also d(ô_i)/d(q_j)")] = False,
+    tip: TipOpt = None,
+    package_dir: PkgOpt = None,
+    json_: JsonOpt = False,
+):
+    """The multi-object failure measures ô_i (EM eq. 22) of every joint i of ROBOT at --q.
+
+    Examples:
+
+      faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1
+
+      faultkin measures panda --failure free-swinging --phi path --objects collision --gradient
+    """
+    from . import _core
+
+    def run():
+        if phi not in ("path", "euclidean"):
+            raise InvalidArgumentError(f"--phi: expected path or euclidean, got {phi!r}")
+        r = _robot(robot, tip, package_dir)
+        qv = _q(r, q)
+        fail = parse_failure(failure, r, qv)
+        name, objs = objects_for(r, objects, density)
+        o_hat = np.asarray(_core.measures(r, qv, fail, objs, phi))
+        own = [
+            None
+            if objs[i] is None
+            else float(_core.object_measure(r, qv, i, i, objs[i], fail, phi))
+            for i in range(r.n)
+        ]
+        errors = np.asarray(fail.errors(r, qv)) if hasattr(fail, "errors") else None
+        data = {
+            "robot": r.name,
+            "q": qv.tolist(),
+            "failure": failure,
+            "phi": phi,
+            "objects": name,
+            "density": density,
+            "joint_names": r.joint_names,
+            "measures": o_hat.tolist(),
+            "own_link_measures": own,
+        }
+        if errors is not None:
+            data["joint_errors"] = errors.tolist()
+        if gradient:
+            data["gradient"] = np.asarray(_core.measures_gradient(r, qv, fail, objs, phi)).tolist()
+        if json_:
+            print(json.dumps(data, indent=2))
+            return
+        t = Table(title=f"{r.name}: failure {failure}, phi {phi}, objects {name} (rho {density:g})")
+        t.add_column("i", justify="right")
+        t.add_column("joint")
+        t.add_column("q_i", justify="right")
+        if errors is not None:
+            t.add_column("q̃_i", justify="right")
+        t.add_column("ô_i (all links ≥ i)", justify="right")
+        t.add_column("o_i (link i only)", justify="right")
+        for i in range(r.n):
+            row = [str(i), r.joint_names[i], f"{qv[i]:.6g}"]
+            if errors is not None:
+                row.append(f"{errors[i]:.6g}")
+            row += [f"{o_hat[i]:.6g}", "—" if own[i] is None else f"{own[i]:.6g}"]
+            t.add_row(*row)
+        _c.out.print(t)
+        if gradient:
+            g = Table(title="gradient d(ô_i)/d(q_j): row i, column j")
+            g.add_column("i", justify="right")
+            for j in range(r.n):
+                g.add_column(f"j={j}", justify="right")
+            for i, row in enumerate(data["gradient"]):
+                g.add_row(str(i), *(f"{v:.4g}" for v in row))
+            _c.out.print(g)
+
+    _handle(run)
+
+
+@app.command(short_help="Write the reproduction report (index.html, results.json).")
+def reproduce(
+    which: Annotated[
+        str, typer.Argument(help="all | robots | english-maciejewski | paredis-khosla")
+    ] = "all",
+    out_dir: Annotated[str, typer.Option("--out", help="output directory")] = "report",
+    quick: Annotated[
+        bool, typer.Option("--quick", help="coarse settings that finish in seconds")
+    ] = False,
+    json_: JsonOpt = False,
+):
+    """Reproduce the papers' examples: writes OUT/index.html (open it in a browser) and
+    OUT/results.json.
+
+    Examples:  faultkin reproduce all --out report   |   faultkin reproduce robots --quick
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from . import report
+
+    def run():
+        progress = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=_c.err,
+            transient=False,
+            disable=json_,
+        )
+        with progress:
+            index = report.reproduce(
+                out_dir, which=which, quick=quick, progress=_rich_progress(progress)
+            )
+        if json_:
+            with open(os.path.join(out_dir, "results.json")) as f:
+                print(f.read())
+            return
+        _c.out.print(
+            f"report written: open {os.path.abspath(index)} in a browser "
+            f"(numbers in {os.path.abspath(os.path.join(out_dir, 'results.json'))})",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
+
+    _handle(run)
+
+
+def _rich_progress(progress):
+    import contextlib
+
+    @contextlib.contextmanager
+    def factory(description: str, total: int | None = None):
+        task = progress.add_task(description, total=total)
+
+        class _Advance:
+            def advance(self, k: int = 1) -> None:
+                progress.advance(task, k)
+
+        try:
+            yield _Advance()
+        finally:
+            if total is not None:
+                progress.update(task, completed=total)
+
+    return factory
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``faultkin`` console script."""
+    app(args=argv if argv is not None else sys.argv[1:], prog_name="faultkin")
+
+
+if __name__ == "__main__":
+    main()
