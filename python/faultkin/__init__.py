@@ -27,10 +27,27 @@ from ._core import (
     point_error,
 )
 from .errors import FaultkinError
+from .ik import IKSolution, ikine
+from .objectives import Objective
+from .redundancy import PostureResult, gradient_projection, nullspace, optimize_posture
 from .robotfile import load, to_toml
+from .self_motion import Branch, Extremes, SelfMotion, extremes, self_motion
 from .urdf import load_urdf
 
 __all__ = [
+    "Branch",
+    "Extremes",
+    "IKSolution",
+    "Objective",
+    "PostureResult",
+    "SelfMotion",
+    "extremes",
+    "gradient_projection",
+    "ikine",
+    "nullspace",
+    "objectives",
+    "optimize_posture",
+    "self_motion",
     "Calibration",
     "FaultkinError",
     "FreeSwinging",

@@ -10,10 +10,16 @@ use pyo3::prelude::*;
 mod convert;
 mod errors;
 mod failure;
+mod ik;
 mod measures;
 mod models;
 mod moments;
+mod reliability;
+mod redundancy;
 mod robot;
+mod tolerance;
+mod workspace;
+mod self_motion;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -33,6 +39,29 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(models::_paredis_5dof, m)?)?;
     m.add_function(wrap_pyfunction!(models::_paredis_8dof, m)?)?;
     m.add_function(wrap_pyfunction!(models::_planar, m)?)?;
+    m.add_class::<redundancy::PyObjective>()?;
+    m.add_function(wrap_pyfunction!(ik::_ikine, m)?)?;
+    m.add_function(wrap_pyfunction!(redundancy::nullspace, m)?)?;
+    m.add_function(wrap_pyfunction!(redundancy::_gradient_projection, m)?)?;
+    m.add_function(wrap_pyfunction!(redundancy::_objective_measures, m)?)?;
+    m.add_function(wrap_pyfunction!(redundancy::_objective_object, m)?)?;
+    m.add_function(wrap_pyfunction!(redundancy::_optimize_posture, m)?)?;
+    m.add_function(wrap_pyfunction!(self_motion::_self_motion, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_series, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_k_out_of_n_equal, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_k_out_of_n, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_relative, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_crossover, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_unreliability_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_system_at, m)?)?;
+    m.add_function(wrap_pyfunction!(reliability::_rel_mttf, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::_failure_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::_planar_normal, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::_rod_jacobians, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::_local_fault_tolerance, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace::_planar_ftws_intervals, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace::_reach_bound, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace::_ftws_points, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

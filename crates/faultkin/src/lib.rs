@@ -8,11 +8,18 @@ pub mod batch;
 pub mod batched;
 pub mod error;
 pub mod failure;
+pub mod ik;
 pub mod kinematics;
 pub mod measure;
 pub mod models;
 pub mod moments;
+pub mod objective;
+pub mod redundancy;
+pub mod reliability;
 pub mod robot;
+pub mod tolerance;
+pub mod workspace;
+pub mod self_motion;
 
 pub use error::{FaultkinError, Result};
 pub use failure::FailureMode;

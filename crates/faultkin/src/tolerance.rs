@@ -1,0 +1,273 @@
+//! Reduced-order derivatives and local fault tolerance, PK sections 3 and 4.1.
+//!
+//! A k-reduced order derivative (k-ROD) is the arm with k joints frozen; its Jacobian is the
+//! arm's Jacobian with the columns of the frozen joints deleted (PK 3.1.2, 4.1). A posture is
+//! locally k-fault tolerant when every k-ROD Jacobian has rank m (the task dimension), internally
+//! singular when the arm's Jacobian has rank m but some k-ROD's has not, and singular when the
+//! arm's Jacobian itself has rank below m (PK Fig. 5).
+
+use nalgebra::{DMatrix, Vector3};
+
+use crate::batch::for_each_row;
+use crate::error::{check_finite, FaultkinError, Result};
+use crate::kinematics::Kinematics;
+use crate::robot::{JointType, Robot};
+
+/// Classification of a posture (PK Fig. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Posture {
+    /// Every k-ROD Jacobian has rank m.
+    LocallyFaultTolerant = 0,
+    /// The arm's Jacobian has rank m, some k-ROD Jacobian has not.
+    InternallySingular = 1,
+    /// The arm's Jacobian has rank below m.
+    Singular = 2,
+}
+
+/// All k-subsets of `0..n` in lexicographic order (the failure sets of k-RODs).
+pub fn subsets(n: usize, k: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    if k > n {
+        return out;
+    }
+    let mut idx: Vec<usize> = (0..k).collect();
+    loop {
+        out.push(idx.clone());
+        let mut i = k;
+        loop {
+            if i == 0 {
+                return out;
+            }
+            i -= 1;
+            if idx[i] != i + n - k {
+                break;
+            }
+            if i == 0 {
+                return out;
+            }
+        }
+        idx[i] += 1;
+        for j in i + 1..k {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+/// Validates task rows (indices into the Jacobian rows `[v; ω]`, each below 6, no repeats).
+pub fn check_rows(rows: &[usize]) -> Result<()> {
+    if rows.is_empty() {
+        return Err(FaultkinError::invalid("task rows must not be empty"));
+    }
+    for (i, &r) in rows.iter().enumerate() {
+        if r >= 6 {
+            return Err(FaultkinError::invalid(format!(
+                "task row {r} (rows[{i}]) is out of range: rows index [vx, vy, vz, wx, wy, wz], 0..=5"
+            )));
+        }
+        if rows[..i].contains(&r) {
+            return Err(FaultkinError::invalid(format!("task row {r} is repeated")));
+        }
+    }
+    Ok(())
+}
+
+/// The unit normal of the plane the arm moves in, if every revolute axis is parallel to one
+/// direction `u` and every prismatic axis is perpendicular to it (a planar arm), checked at the
+/// zero configuration and at a second fixed one.
+pub fn planar_normal(robot: &Robot) -> Option<Vector3<f64>> {
+    let n = robot.n();
+    let mut normal: Option<Vector3<f64>> = None;
+    for probe in [0.0, 0.7] {
+        let q: Vec<f64> = (0..n).map(|i| probe * (1.0 + i as f64 * 0.37)).collect();
+        let kin = Kinematics::new(robot, &q).ok()?;
+        for (i, j) in robot.joints.iter().enumerate() {
+            if j.kind == JointType::Revolute {
+                let z = kin.axis_dirs[i];
+                match normal {
+                    None => normal = Some(z),
+                    Some(u) => {
+                        if u.cross(&z).norm() > 1e-9 {
+                            return None;
+                        }
+                    }
+                }
+            }
+        }
+        let u = normal?;
+        for (i, j) in robot.joints.iter().enumerate() {
+            if j.kind == JointType::Prismatic && kin.axis_dirs[i].dot(&u).abs() > 1e-9 {
+                return None;
+            }
+        }
+    }
+    normal
+}
+
+/// Number of values per configuration written by [`local_fault_tolerance`] for `c` failure sets.
+pub fn lft_width(c: usize) -> usize {
+    5 + 2 * c
+}
+
+fn singular_values(j: &DMatrix<f64>) -> (f64, f64) {
+    let (m, c) = j.shape();
+    if c < m {
+        return (0.0, 0.0);
+    }
+    let sv = j.clone().singular_values();
+    let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+    let prod: f64 = sv.iter().product();
+    (smin, prod)
+}
+
+fn check_batch(robot: &Robot, q: &[f64], rows: usize, task: &[usize], k: usize) -> Result<()> {
+    check_rows(task)?;
+    let n = robot.n();
+    if q.len() != rows * n {
+        return Err(FaultkinError::dimension(
+            "q",
+            format!("{rows} x {n} values"),
+            q.len(),
+        ));
+    }
+    check_finite("q", q)?;
+    if k == 0 || k > n {
+        return Err(FaultkinError::invalid(format!(
+            "k (number of failed joints) must be in 1..={n} for a robot with {n} joints, got {k}"
+        )));
+    }
+    Ok(())
+}
+
+/// The Jacobians of every k-ROD of every configuration: for each row of `q` (rows × n) and each
+/// failure set of [`subsets`]`(n, k)`, the task rows `task` of `jacob0` with the failed joints'
+/// columns deleted, written row-major (m × (n − k)). Output length `rows · C · m · (n − k)`.
+pub fn rod_jacobians(
+    robot: &Robot,
+    q: &[f64],
+    rows: usize,
+    task: &[usize],
+    k: usize,
+) -> Result<Vec<f64>> {
+    check_batch(robot, q, rows, task, k)?;
+    let n = robot.n();
+    let sets = subsets(n, k);
+    let m = task.len();
+    let width = sets.len() * m * (n - k);
+    let mut out = vec![0.0; rows * width];
+    for_each_row(
+        rows,
+        width,
+        &mut out,
+        || (Kinematics::workspace(robot), vec![0.0; 6 * n]),
+        |(kin, jac), row, dst| {
+            kin.update_unchecked(robot, &q[row * n..(row + 1) * n]);
+            kin.jacob0_into(robot, jac);
+            let mut w = 0;
+            for set in &sets {
+                for &r in task {
+                    for col in (0..n).filter(|c| !set.contains(c)) {
+                        dst[w] = jac[6 * col + r];
+                        w += 1;
+                    }
+                }
+            }
+            Ok(())
+        },
+    )?;
+    Ok(out)
+}
+
+/// Local k-fault tolerance of every configuration (PK 4.1). Per row of `q`, writes
+/// [`lft_width`]`(C)` values:
+/// `[σ_m(J), w(J), measure, argmin, class, σ_min(J_ROD_0..C), w(J_ROD_0..C)]`, where `σ_m` is
+/// the smallest of the m singular values (0 when a matrix has fewer than m columns), `w` the
+/// manipulability (product of the m singular values, `sqrt(det(J Jᵀ))`), `measure` the minimum
+/// over the RODs of `σ_min` (0: internally singular), `argmin` the index of the failure set that
+/// attains it, and `class` a [`Posture`] decided with the absolute rank tolerance `tol`.
+pub fn local_fault_tolerance(
+    robot: &Robot,
+    q: &[f64],
+    rows: usize,
+    task: &[usize],
+    k: usize,
+    tol: f64,
+) -> Result<Vec<f64>> {
+    check_batch(robot, q, rows, task, k)?;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(FaultkinError::invalid(format!(
+            "tol must be finite and non-negative, got {tol}"
+        )));
+    }
+    let n = robot.n();
+    let sets = subsets(n, k);
+    let c = sets.len();
+    let m = task.len();
+    let width = lft_width(c);
+    let mut out = vec![0.0; rows * width];
+    for_each_row(
+        rows,
+        width,
+        &mut out,
+        || (Kinematics::workspace(robot), vec![0.0; 6 * n]),
+        |(kin, jac), row, dst| {
+            kin.update_unchecked(robot, &q[row * n..(row + 1) * n]);
+            kin.jacob0_into(robot, jac);
+            let full = DMatrix::from_fn(m, n, |r, col| jac[6 * col + task[r]]);
+            let (s_full, w_full) = singular_values(&full);
+            let mut best = (f64::INFINITY, 0usize);
+            for (s, set) in sets.iter().enumerate() {
+                let keep: Vec<usize> = (0..n).filter(|col| !set.contains(col)).collect();
+                let jr = DMatrix::from_fn(m, keep.len(), |r, cc| jac[6 * keep[cc] + task[r]]);
+                let (smin, w) = singular_values(&jr);
+                dst[5 + s] = smin;
+                dst[5 + c + s] = w;
+                if smin < best.0 {
+                    best = (smin, s);
+                }
+            }
+            let class = if s_full <= tol {
+                Posture::Singular
+            } else if best.0 <= tol {
+                Posture::InternallySingular
+            } else {
+                Posture::LocallyFaultTolerant
+            };
+            dst[0] = s_full;
+            dst[1] = w_full;
+            dst[2] = best.0;
+            dst[3] = best.1 as f64;
+            dst[4] = class as u8 as f64;
+            Ok(())
+        },
+    )?;
+    Ok(out)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::models::planar;
+
+    #[test]
+    fn subsets_enumerate_all() {
+        assert_eq!(subsets(4, 2).len(), 6);
+        assert_eq!(subsets(3, 1), vec![vec![0], vec![1], vec![2]]);
+        assert_eq!(subsets(3, 3), vec![vec![0, 1, 2]]);
+    }
+
+    #[test]
+    fn planar_postures() {
+        let robot = planar(&[1.0, 1.0, 1.0]).unwrap();
+        assert!(planar_normal(&robot).is_some());
+        // Stretched out: singular. q3 = 0 with q2 != 0: the axes of joints 2 and 3 and the tip
+        // are collinear, so the ROD without joint 1 is singular while the arm is not.
+        let q = [0.0, 0.0, 0.0, 0.3, 1.0, -1.3, 0.0, 0.5, 0.0];
+        let out = local_fault_tolerance(&robot, &q, 3, &[0, 1], 1, 1e-9).unwrap();
+        let w = lft_width(3);
+        assert_eq!(out[4], Posture::Singular as u8 as f64);
+        assert_eq!(out[2 * w + 4], Posture::InternallySingular as u8 as f64);
+        assert_eq!(out[2 * w + 3], 0.0);
+        assert_eq!(out[w + 4], Posture::LocallyFaultTolerant as u8 as f64);
+    }
+}

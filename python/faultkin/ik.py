@@ -1,0 +1,90 @@
+"""Inverse kinematics by damped least squares (the core's ``faultkin::ik``).
+
+Indices are 0-based: joint ``i`` is the papers' joint i+1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["IKSolution", "ikine"]
+
+
+@dataclass
+class IKSolution:
+    """Result of :func:`ikine`. For one target: ``q`` (n,), ``success`` bool, ``iterations`` int,
+    ``residual`` float (the task error ‖e‖ at ``q``, metres and radians), ``reason`` str
+    ("converged", "max_iterations" or "stalled"). For N targets each field has a leading N."""
+
+    q: np.ndarray
+    success: bool | np.ndarray
+    iterations: int | np.ndarray
+    residual: float | np.ndarray
+    reason: str | list[str]
+
+    def __iter__(self):
+        return iter((self.q, self.success, self.iterations, self.residual, self.reason))
+
+
+def ikine(
+    robot,
+    T,
+    q0=None,
+    task="pose",
+    locked=(),
+    qlim: bool = True,
+    tol: float = 1e-10,
+    max_iter: int = 200,
+    restarts: int = 10,
+    seed: int = 0,
+) -> IKSolution:
+    """Configurations that put the tool frame at ``T`` (4, 4) or at each of ``T`` (N, 4, 4).
+
+    Damped least squares (Levenberg–Marquardt) on the task error ``e = [p* − p; log(R* Rᵀ)]``
+    (world frame): ``Δq = Jᵀ(J Jᵀ + λ²1)⁻¹ e`` over the free joints, λ adapted per step.
+
+    - ``q0``: start, (n,) or (N, n); default the middle of the joint ranges.
+    - ``task``: "pose" (6 rows), "position" (3 rows) or row indices of ``[vx, vy, vz, wx, wy, wz]``.
+    - ``locked``: joint indices held at their ``q0`` value (the arm after a locking failure).
+    - ``qlim``: keep every joint inside ``robot.qlim``.
+    - ``tol``: success when ‖e‖ ≤ tol; ``max_iter`` iterations per attempt; ``restarts`` random
+      restarts (uniform inside the limits, seeded by ``seed``, one stream per target) after the
+      attempt from ``q0``.
+
+    Never raises on an unreachable target: it returns ``success=False`` with the smallest
+    residual found. Raises only on malformed input. Batches run in parallel in the core.
+
+    Example::
+
+        >>> robot = faultkin.models.rrc_k1207i()
+        >>> sol = faultkin.ikine(robot, robot.fkine([0.3, -1.2, -1, -1.5, 0.4, -0.8, 0.2]))
+        >>> sol.success, sol.residual < 1e-10
+        (True, True)
+    """
+    q, success, iterations, residual, reasons, single = _core._ikine(
+        robot,
+        T,
+        q0,
+        task,
+        [int(k) for k in locked],
+        bool(qlim),
+        float(tol),
+        int(max_iter),
+        int(restarts),
+        int(seed),
+    )
+    if single:
+        return IKSolution(
+            q[0], bool(success[0]), int(iterations[0]), float(residual[0]), reasons[0]
+        )
+    return IKSolution(
+        q,
+        np.asarray(success, dtype=bool),
+        np.asarray(iterations, dtype=np.int64),
+        residual,
+        list(reasons),
+    )
