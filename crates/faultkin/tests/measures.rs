@@ -7,6 +7,7 @@ use faultkin::measure::{self, Phi};
 use faultkin::{DhConvention, DhRow, FailureMode, Inertial, JointType, Kinematics, Moments, Robot};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 use rand::{Rng, SeedableRng};
+use std::f64::consts::PI;
 use rand_chacha::ChaCha8Rng;
 
 const PHIS: [Phi; 2] = [Phi::PathLength, Phi::Euclidean];
@@ -26,8 +27,8 @@ fn random_robot(rng: &mut ChaCha8Rng, n: usize, convention: DhConvention) -> Rob
         .map(|_| DhRow {
             a: uniform(rng, -0.6, 0.6),
             d: uniform(rng, -0.6, 0.6),
-            alpha: uniform(rng, -3.14, 3.14),
-            theta: uniform(rng, -3.14, 3.14),
+            alpha: uniform(rng, -PI, PI),
+            theta: uniform(rng, -PI, PI),
         })
         .collect();
     let types: Vec<JointType> = (0..n)
@@ -95,7 +96,7 @@ fn smooth_swings(robot: &Robot, q: &[f64], mode: &FailureMode) -> bool {
         .joints
         .iter()
         .zip(&e)
-        .all(|(j, e)| j.kind == JointType::Prismatic || e.abs() < std::f64::consts::PI - 0.05)
+        .all(|(j, e)| j.kind == JointType::Prismatic || e.abs() < PI - 0.05)
 }
 
 /// `∂f/∂q_j` by central differences, `[i][j]` row-major (m outputs).
