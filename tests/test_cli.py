@@ -227,3 +227,14 @@ def test_reproduce_robots_json_and_files(tmp_path):
     )
     plain = runner.invoke(app, ["reproduce", "robots", "--out", str(out), "--quick"])
     assert plain.exit_code == 0 and "index.html" in plain.stdout
+
+
+def test_reproduce_exits_1_when_a_section_fails(monkeypatch, tmp_path):
+    from faultkin import report
+
+    def broken(out_dir, which="all", quick=False, progress=None):
+        raise report.SectionError("report written to x, but these sections failed: robots (boom)")
+
+    monkeypatch.setattr(report, "reproduce", broken)
+    res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
+    assert res.exit_code == 1 and "robots (boom)" in res.stderr

@@ -56,3 +56,15 @@ def test_plot_robot_draws_chain_axes_and_objects(tmp_path):
     assert ax2 is ax and len(ax.lines) == 1 + robot.n + 12 * n_obj + 1 + 2
     with pytest.raises(ValueError, match="expected 7 entries"):
         plot_robot(robot, q, objects=objs[:3])
+
+
+def test_plot_robot_draws_point_clouds_in_link_frames():
+    robot = faultkin.models.planar([1.0, 1.0])
+    q = [np.pi / 2, 0.0]
+    cloud = np.array([[0.0, 0.0, 0.0], [-0.5, 0.0, 0.0], [0.0, 0.0, 0.2]])  # frame 1: link end
+    ax = plot_robot(robot, q, objects=[cloud, None])
+    offsets = [np.asarray(c._offsets3d).T for c in ax.collections if len(c._offsets3d[0]) == 3]
+    assert len(offsets) == 1
+    np.testing.assert_allclose(offsets[0], [[0, 1, 0], [0, 0.5, 0], [0, 1, 0.2]], atol=1e-12)
+    with pytest.raises(ValueError, match=r"\(P, 3\)"):
+        plot_robot(robot, q, objects=[np.zeros((4, 2)), None])

@@ -427,3 +427,61 @@ def test_urdf_errors_are_value_errors_and_name_the_file(tmp_path):
     p.write_text("<model name='x'/>")
     with pytest.raises(ValueError, match="notrobot.urdf.*<model>"):
         load_urdf(p)
+
+
+def test_link_meshes_carry_the_same_geometry_as_the_objects(panda):
+    from faultkin.urdf import link_meshes
+
+    path, dirs = faultkin.models.panda_urdf()
+    meshes = link_meshes(path, tip="panda_hand_tcp", package_dirs=dirs)
+    for mesh, obj in zip(meshes, panda.link_objects("collision"), strict=True):
+        assert mesh.volume == pytest.approx(obj.m, rel=1e-9)
+        np.testing.assert_allclose(mesh.center_mass, obj.h / obj.m, atol=1e-9)
+
+
+def test_fold_chain_moves_like_the_composed_transforms(tmp_path):
+    robot = load_urdf(_write(tmp_path, FOLD))
+    q = [0.3, 0.1]
+    Rz = _T(rpy=(0, 0, 0.3))
+    want = (
+        _T((0, 0, 0.5))
+        @ Rz
+        @ _T((0, 0, 0.4), (0, np.pi / 2, 0))
+        @ _T((0.2, 0, 0))
+        @ _T((0.1, 0, 0))
+        @ _T((0.3, 0, 0), (0, 0, 0.3))
+    )
+    np.testing.assert_allclose(robot.fkine(q), want, atol=1e-14)
+
+
+def test_mimics_of_mimics_resolve_and_cycles_are_errors(tmp_path):
+    side = "\n".join(
+        [
+            CHAIN,
+            _joint("s1", "prismatic", "l1", "a", axis="1 0 0"),
+            _link("a"),
+            _joint(
+                "s2",
+                "prismatic",
+                "a",
+                "b",
+                axis="1 0 0",
+                extra='<mimic joint="s3" multiplier="2"/>',
+            ),
+            _link("b"),
+            _joint(
+                "s3",
+                "prismatic",
+                "b",
+                "c",
+                axis="1 0 0",
+                extra='<mimic joint="s1" multiplier="0.5"/>',
+            ),
+            _link("c", "", _inertial(1.0, "0 0 0", (0, 0, 0))),
+        ]
+    )
+    robot = load_urdf(_write(tmp_path, side), tip="l1", q_fixed={"s1": 0.4})
+    np.testing.assert_allclose(robot.coms[0], [0.4 + 0.4 + 0.2, 0, 0], atol=1e-15)  # s1, s2, s3
+    cyc = side.replace('<mimic joint="s1" multiplier="0.5"/>', '<mimic joint="s2"/>')
+    with pytest.raises(URDFError, match="cycle"):
+        load_urdf(_write(tmp_path, cyc, "cyc.urdf"), tip="l1")

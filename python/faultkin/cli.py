@@ -358,9 +358,13 @@ def reproduce(
             disable=json_,
         )
         with progress:
-            index = report.reproduce(
-                out_dir, which=which, quick=quick, progress=_rich_progress(progress)
-            )
+            try:
+                index = report.reproduce(
+                    out_dir, which=which, quick=quick, progress=_rich_progress(progress)
+                )
+            except report.SectionError as exc:  # the page is written; a section is broken
+                _c.err.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
+                raise typer.Exit(1) from None
         if json_:
             with open(os.path.join(out_dir, "results.json")) as f:
                 print(f.read())

@@ -19,6 +19,7 @@ __all__ = [
     "planar",
     "dh_segment_cylinders",
     "panda",
+    "panda_urdf",
     "example_robot_data_dir",
 ]
 
@@ -119,11 +120,17 @@ def panda(tip: str = "panda_hand_tcp", q_fixed=None):
     Object sets: ``"collision"`` (the URDF's STL meshes and finger boxes, density 1) and
     ``"inertial"``. Limits are the URDF's.
     """
-    import os
-
     from .urdf import load_urdf
+
+    path, package_dirs = panda_urdf()
+    return load_urdf(path, tip=tip, package_dirs=package_dirs, q_fixed=q_fixed, name="Franka Panda")
+
+
+def panda_urdf() -> tuple[str, list[str]]:
+    """``(path, package_dirs)`` of the Panda's URDF in ``example-robot-data``, for
+    :func:`faultkin.load_urdf` and :func:`faultkin.urdf.link_meshes`."""
+    import os
 
     robots = example_robot_data_dir()
     path = os.path.join(robots, "panda_description", "urdf", "panda.urdf")
-    return load_urdf(path, tip=tip, package_dirs=[os.path.dirname(os.path.dirname(robots))],
-                     q_fixed=q_fixed, name="Franka Panda")
+    return path, [os.path.dirname(os.path.dirname(robots))]

@@ -3,7 +3,7 @@
 :func:`plot_robot` draws a serial chain in 3-D: a polyline through, for every joint, the point
 where its axis is placed and the origin of the link frame it moves, a short arrow along every
 joint axis, the base and the tool frame; optionally the link objects as wireframes of their
-*equivalent boxes*
+*equivalent boxes* or as point clouds
 (:func:`equivalent_box`: the uniform box with the same volume, centroid and second moments as the
 object, so a mesh, a cylinder or an inertial all draw at their true size and orientation).
 
@@ -103,26 +103,33 @@ def plot_robot(
     equal: bool = True,
 ):
     """Draw ``robot`` at configuration ``q`` (n,) on the 3-D axes ``ax`` (a new Figure's when
-    None) and return the axes. ``objects``: a sequence of n Moments or None (e.g.
-    ``robot.link_objects("collision")``), drawn as wireframe equivalent boxes in their link
-    frames. ``axis_length``: length of the joint-axis arrows (default 8 % of the reach drawn).
+    None) and return the axes. ``objects``: a sequence of n entries, one per link: a Moments
+    (e.g. from ``robot.link_objects("collision")``), drawn as the wireframe of its equivalent
+    box, or a (P, 3) array of points in the link frame, drawn as a point cloud, or None.
+    ``axis_length``: length of the joint-axis arrows (default 8 % of the reach drawn).
     ``equal``: equal scaling of x, y and z. World coordinates in metres."""
     if ax is None:
         ax = new_axes()
     pts, apts, adirs = chain_points(robot, q)
     frames = robot.frames(np.asarray(q, dtype=float))
-    boxes = []
+    boxes, clouds = [], []
     if objects is not None:
         if len(objects) != robot.n:
             raise ValueError(
                 f"objects: expected {robot.n} entries (one per link), got {len(objects)}"
             )
-        boxes = [
-            _box_corners(frames[k + 1], m)
-            for k, m in enumerate(objects)
-            if m is not None and m.m > 0
-        ]
-    every = [pts, *boxes]
+        for k, m in enumerate(objects):
+            if m is None:
+                continue
+            if isinstance(m, (np.ndarray, list, tuple)):
+                pc = np.asarray(m, dtype=float)
+                if pc.ndim != 2 or pc.shape[1] != 3:
+                    raise ValueError(f"objects[{k}]: a point cloud must be (P, 3), got {pc.shape}")
+                T = frames[k + 1]
+                clouds.append(pc @ T[:3, :3].T + T[:3, 3])
+            elif m.m > 0:
+                boxes.append(_box_corners(frames[k + 1], m))
+    every = [pts, *boxes, *clouds]
     span = float(np.ptp(np.vstack(every), axis=0).max()) or 1.0
     L = axis_length if axis_length is not None else 0.08 * span
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-", color=color, lw=2.2, label=label)
@@ -135,6 +142,8 @@ def plot_robot(
         for a, b in _EDGES:
             seg = corners[[a, b]]
             ax.plot(seg[:, 0], seg[:, 1], seg[:, 2], color=object_color, lw=0.7)
+    for pc in clouds:
+        ax.scatter(*pc.T, s=1.5, color=object_color, alpha=0.5, depthshade=False)
     ax.scatter(*pts[0], marker="s", color="k", s=24, depthshade=False)
     ax.scatter(*pts[-1], marker="^", color="C2", s=30, depthshade=False)
     ax.set_xlabel("x (m)")

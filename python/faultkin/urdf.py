@@ -37,7 +37,7 @@ from . import _core
 from ._mesh import closed, load_mesh
 from .errors import FaultkinError, MeshError, URDFError
 
-__all__ = ["load_urdf", "resolve_filename"]
+__all__ = ["load_urdf", "link_meshes", "resolve_filename", "combine_inertials"]
 
 _ACTUATED = {"revolute": "R", "continuous": "R", "prismatic": "P"}
 _KNOWN = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
@@ -204,22 +204,31 @@ def _held_values(p: _Parsed, off_chain: list, chain_names: set, q_fixed) -> dict
         else:  # zero, or the nearest limit when zero is outside them
             v = float(np.clip(0.0, lo, hi))
         values[name] = v
-    for name, j in movable.items():
-        if j.mimic is None:
-            continue
-        master = j.mimic.joint
-        if master in chain_names:
+    pending = {name: j for name, j in movable.items() if j.mimic is not None}
+    while pending:  # mimics of mimics resolve in dependency order
+        progressed = False
+        for name, j in list(pending.items()):
+            master = j.mimic.joint
+            if master in chain_names:
+                raise URDFError(
+                    f"{p.path}: mimic joint {name!r} follows chain joint {master!r}; a link that "
+                    "moves with a chain joint but is not on the chain cannot be represented"
+                )
+            if master in pending:
+                continue
+            if master not in values:
+                raise URDFError(
+                    f"{p.path}: mimic joint {name!r} follows {master!r}, which is not a held joint"
+                )
+            mult = 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier)
+            off = 0.0 if j.mimic.offset is None else float(j.mimic.offset)
+            values[name] = mult * values[master] + off
+            del pending[name]
+            progressed = True
+        if not progressed:
             raise URDFError(
-                f"{p.path}: mimic joint {name!r} follows chain joint {master!r}; a link that moves "
-                "with a chain joint but is not on the chain cannot be represented"
+                f"{p.path}: mimic joints {sorted(pending)} follow each other in a cycle"
             )
-        if master not in values:
-            raise URDFError(
-                f"{p.path}: mimic joint {name!r} follows {master!r}, which is not a held joint"
-            )
-        mult = 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier)
-        off = 0.0 if j.mimic.offset is None else float(j.mimic.offset)
-        values[name] = mult * values[master] + off
     return values
 
 
@@ -333,30 +342,9 @@ def combine_inertials(parts: Sequence[tuple[float, np.ndarray, np.ndarray]]):
     return mass, com, inertia
 
 
-def load_urdf(
-    path,
-    tip: str | None = None,
-    base: str | None = None,
-    package_dirs: Sequence[str] | None = None,
-    q_fixed: Mapping[str, float] | None = None,
-    objects: Sequence[str] = ("collision",),
-    name: str | None = None,
-):
-    """Robot of the serial chain from link ``base`` (default the URDF's root) to link ``tip``
-    (default the unique leaf below ``base``) of the URDF file ``path``.
-
-    ``package_dirs``: directories searched for ``package://`` meshes (see
-    :func:`resolve_filename`). ``q_fixed``: ``{joint name: value}`` for the moving joints off
-    the chain (default 0, or the nearest limit when 0 is outside the limits; mimic joints follow
-    their master). ``objects``: the object sets to build from the link geometry, among
-    ``"collision"`` and ``"visual"`` (visual meshes are often open surfaces, so they are asked
-    for explicitly). Returns a :class:`faultkin.Robot` whose ``link_objects("collision")`` are
-    the summed collision geometry of each link, at density 1, in link frames.
-
-    Raises URDFError for malformed XML, closed loops, mimic/floating/planar joints where they
-    cannot be represented, several leaves without ``tip``; MeshError for missing or open meshes.
-    """
-    path = os.fspath(path)
+def _chain(path: str, tip, base, q_fixed):
+    """Parse ``path`` and lay out the chain: placements, limits, and for every chain link the
+    URDF links folded into it with their transforms into the link frame."""
     p = _parse(path)
     base = base if base is not None else _root(p)
     if base not in p.links:
@@ -437,6 +425,49 @@ def load_urdf(
             k, T = owner_of[link]
             members[k].append((link, T))
 
+    return dict(
+        p=p,
+        base=base,
+        actuated=actuated,
+        types=types,
+        origins=origins,
+        axes=axes,
+        qlim=qlim,
+        tool=tool,
+        members=members,
+    )
+
+
+def load_urdf(
+    path,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str] | None = None,
+    q_fixed: Mapping[str, float] | None = None,
+    objects: Sequence[str] = ("collision",),
+    name: str | None = None,
+):
+    """Robot of the serial chain from link ``base`` (default the URDF's root) to link ``tip``
+    (default the unique leaf below ``base``) of the URDF file ``path``.
+
+    ``package_dirs``: directories searched for ``package://`` meshes (see
+    :func:`resolve_filename`). ``q_fixed``: ``{joint name: value}`` for the moving joints off
+    the chain (default 0, or the nearest limit when 0 is outside the limits; mimic joints follow
+    their master). ``objects``: the object sets to build from the link geometry, among
+    ``"collision"`` and ``"visual"`` (visual meshes are often open surfaces, so they are asked
+    for explicitly). Returns a :class:`faultkin.Robot` whose ``link_objects("collision")`` are
+    the summed collision geometry of each link, at density 1, in link frames.
+
+    Raises URDFError for malformed XML, closed loops, mimic/floating/planar joints where they
+    cannot be represented, several leaves without ``tip``; MeshError for missing or open meshes.
+    """
+    path = os.fspath(path)
+    if isinstance(package_dirs, (str, os.PathLike)):
+        package_dirs = [package_dirs]
+    c = _chain(path, tip, base, q_fixed)
+    p, base, actuated, members = c["p"], c["base"], c["actuated"], c["members"]
+    types, origins, axes, qlim, tool = c["types"], c["origins"], c["axes"], c["qlim"], c["tool"]
+    n = len(types)
     masses, coms, inertias = np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3, 3))
     for k in range(n):
         parts = []
@@ -488,3 +519,58 @@ def load_urdf(
             seq.append(sum(parts[1:], parts[0]) if parts else None)
         robot = robot.with_objects(source, seq)
     return robot
+
+
+def link_meshes(
+    path,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str] | None = None,
+    q_fixed: Mapping[str, float] | None = None,
+    source: str = "collision",
+):
+    """The geometry of each chain link of :func:`load_urdf`'s robot as one ``trimesh.Trimesh``
+    in the link frame (meshes scaled and placed, primitives tessellated), or None for a link
+    without geometry; for drawing (e.g. point clouds for :func:`faultkin.plots.plot_robot`).
+    Same arguments as :func:`load_urdf`; ``source`` is "collision" or "visual"."""
+    import trimesh
+
+    if source not in ("collision", "visual"):
+        raise URDFError(f"source: unknown geometry {source!r}; choose 'collision' or 'visual'")
+    path = os.fspath(path)
+    if isinstance(package_dirs, (str, os.PathLike)):
+        package_dirs = [package_dirs]
+    c = _chain(path, tip, base, q_fixed)
+    p = c["p"]
+    out = []
+    for members in c["members"]:
+        parts = []
+        for link, T in members:
+            elements = p.links[link].collisions if source == "collision" else p.links[link].visuals
+            for e in elements:
+                g = e.geometry
+                if g is None:
+                    continue
+                if g.box is not None:
+                    m = trimesh.creation.box(extents=np.asarray(g.box.size, dtype=float))
+                elif g.cylinder is not None:
+                    m = trimesh.creation.cylinder(
+                        radius=float(g.cylinder.radius),
+                        height=float(g.cylinder.length),
+                        sections=24,
+                    )
+                elif g.sphere is not None:
+                    m = trimesh.creation.icosphere(subdivisions=2, radius=float(g.sphere.radius))
+                elif g.mesh is not None:
+                    m, _ = load_mesh(resolve_filename(g.mesh.filename, path, package_dirs))
+                    m = m.copy()
+                    if g.mesh.scale is not None:
+                        s = np.broadcast_to(np.asarray(g.mesh.scale, dtype=float), (3,))
+                        m.apply_transform(np.diag([*s, 1.0]))
+                else:
+                    continue
+                E = np.eye(4) if e.origin is None else np.asarray(e.origin, dtype=float)
+                m.apply_transform(T @ E)
+                parts.append(m)
+        out.append(trimesh.util.concatenate(parts) if parts else None)
+    return out

@@ -88,7 +88,7 @@ def _figure(robot, q, objects, cal, free, path, title):
     fig.savefig(path, dpi=110)
 
 
-def _robot_block(name, robot, out_dir):
+def _robot_block(name, robot, out_dir, draw=None):
     q = reference_configuration(robot)
     label, objects = _objects(robot)
     cal_f = _core.Calibration(CALIBRATION)
@@ -99,7 +99,15 @@ def _robot_block(name, robot, out_dir):
     free_w = _per_object_sum(robot, q, free_f, objects, "path")
     swing = np.asarray(free_f.errors(robot, q))
     fig = f"robots_{name.replace('-', '_')}.png"
-    _figure(robot, q, objects, cal, free, os.path.join(out_dir, fig), robot.name)
+    _figure(
+        robot,
+        q,
+        objects if draw is None else draw,
+        cal,
+        free,
+        os.path.join(out_dir, fig),
+        robot.name,
+    )
     volumes = [None if m is None else float(m.m) for m in objects]
     rows = "".join(
         f"<tr><td>{i}</td><td>{html.escape(robot.joint_names[i])}</td><td>{q[i]:.4f}</td>"
@@ -142,6 +150,21 @@ def _robot_block(name, robot, out_dir):
     return body, results, comps, fig
 
 
+def _panda_clouds(points: int = 600):
+    """Surface points of the Panda's collision meshes in their link frames, for the figure."""
+    import trimesh
+
+    from ..models import panda_urdf
+    from ..urdf import link_meshes
+
+    path, package_dirs = panda_urdf()
+    meshes = link_meshes(path, tip="panda_hand_tcp", package_dirs=package_dirs)
+    return [
+        None if m is None else np.asarray(trimesh.sample.sample_surface(m, points, seed=0)[0])
+        for m in meshes
+    ]
+
+
 def _panda_witness(robot):
     """Total collision volume of the Panda straight from trimesh, for the comparison table."""
     import trimesh
@@ -180,7 +203,8 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
                 results[name] = {"skipped": str(exc)}
                 bar.advance()
                 continue
-            body, res, c, fig = _robot_block(name, robot, out_dir)
+            draw = _panda_clouds() if name == "panda" else None
+            body, res, c, fig = _robot_block(name, robot, out_dir, draw)
             if name == "panda":
                 witness = _panda_witness(robot)
                 ours = float(sum(m.m for m in robot.link_objects("collision") if m is not None))
