@@ -30,8 +30,8 @@ def test_report_writes_the_page_and_results(full):
     assert meta["quick"] is True and meta["failed"] == {}
     assert set(meta["sections"]) | set(meta["skipped"]) == set(report.SECTIONS)
     assert meta["sections"][0] == "robots"
-    for key in meta["sections"]:
-        assert f'id="{key}"' in page or key in data
+    for module in meta["sections"]:
+        assert f'id="{module}"' in page and meta["keys"][module] in data
     for key in meta["skipped"]:
         assert f"faultkin.papers.{key}" in page and "skipped" in page
     # every figure the page shows lies beside it, and is a PNG

@@ -122,11 +122,11 @@ def _comparisons_html(section: Section) -> str:
     )
 
 
-def _section_html(section: Section, seconds: float, out_dir: str) -> str:
+def _section_html(section: Section, seconds: float, out_dir: str, anchor: str) -> str:
     missing = [f for f in section.figures if not os.path.isfile(os.path.join(out_dir, f))]
     miss = "".join(f"<p class='error'>figure {html.escape(f)} was not written</p>" for f in missing)
     return (
-        f'<h2 id="{html.escape(section.key)}">{html.escape(section.title)}</h2>'
+        f'<h2 id="{anchor}">{html.escape(section.title)}</h2>'
         f'<div class="example"><b>The paper\'s example.</b> {section.paper_example}</div>'
         f"{section.html}{miss}{_comparisons_html(section)}"
         f"<p>Regenerate: <code>{html.escape(section.command)}</code> "
@@ -157,6 +157,7 @@ def reproduce(
     skipped: list[str] = []
     failed: dict[str, str] = {}
     timings: dict[str, float] = {}
+    keys: dict[str, str] = {}  # module -> results.json key
     for key in GROUPS[which]:
         module_name = f"faultkin.papers.{key}"
         try:
@@ -184,6 +185,7 @@ def reproduce(
             toc.append(f'<li><a href="#{key}">{key}</a> <span class="error">(failed)</span></li>')
             continue
         timings[key] = time.time() - t0
+        keys[key] = section.key
         results = deep_merge(results, {section.key: section.results})
         if section.comparisons:
             comp = [
@@ -198,9 +200,9 @@ def reproduce(
             ]
             bucket = results.setdefault(section.key, {})
             bucket["comparisons"] = list(bucket.get("comparisons", [])) + comp
-        parts.append(_section_html(section, timings[key], out_dir))
+        parts.append(_section_html(section, timings[key], out_dir, key))
         toc.append(
-            f'<li><a href="#{html.escape(section.key)}">{html.escape(section.title)}</a></li>'
+            f'<li><a href="#{key}">{html.escape(section.title)}</a></li>'
         )
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     results["report"] = {
@@ -211,6 +213,7 @@ def reproduce(
         "skipped": skipped,
         "failed": failed,
         "seconds": timings,
+        "keys": keys,
         "generated": now,
     }
     with open(os.path.join(out_dir, "results.json"), "w") as f:
