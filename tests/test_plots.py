@@ -6,7 +6,6 @@ import faultkin
 import numpy as np
 import pytest
 from faultkin.plots import chain_points, equivalent_box, plot_robot
-from scipy.spatial.transform import Rotation
 
 
 def test_chain_points_follow_the_dh_frames():
@@ -24,7 +23,11 @@ def test_chain_points_follow_the_dh_frames():
 
 def test_equivalent_box_recovers_a_rotated_box():
     T = np.eye(4)
-    T[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.4, 1.1]).as_matrix()
+    c, s = np.cos(1.1), np.sin(1.1)
+    Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    c, s = np.cos(0.3), np.sin(0.3)
+    Rx = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    T[:3, :3] = Rz @ Rx
     T[:3, 3] = [0.1, 0.2, -0.3]
     size = np.array([0.1, 0.4, 0.2])
     c, axes, half = equivalent_box(faultkin.Moments.box(size, [0.05, 0, 0]).transformed(T))

@@ -141,3 +141,19 @@ def test_deep_merge_and_comparison_ratio():
     assert Comparison("q", 0.0, 2.0).ratio is None and Comparison("q", "n/a", 1.0).ratio is None
     with pytest.raises(faultkin.errors.InvalidArgumentError, match="everything"):
         report.reproduce("unused", which="everything")
+
+
+def test_robots_section_without_example_robot_data_says_what_to_install(monkeypatch, tmp_path):
+    import importlib.metadata
+
+    from faultkin.papers import robots
+
+    def missing(name):
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "distribution", missing)
+    monkeypatch.setattr(robots, "ROBOTS", ["planar-3", "panda"])
+    section = robots.reproduce(str(tmp_path), quick=True)
+    assert "pip install faultkin[robots]" in section.results["panda"]["skipped"]
+    assert "panda skipped" in section.html and section.figures == ["robots_planar_3.png"]
+    assert (tmp_path / "robots_planar_3.png").is_file()

@@ -13,7 +13,6 @@ import pytest
 import trimesh
 from faultkin.errors import MeshError, MissingDependencyError, URDFError
 from faultkin.urdf import combine_inertials, load_urdf
-from scipy.spatial.transform import Rotation
 
 
 @pytest.fixture(scope="module")
@@ -30,12 +29,42 @@ def panda_path():
 # --- an independent reading of the URDF: xml.etree + numpy -------------------------------------
 
 
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _ry(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _rpy(rpy):
+    """URDF roll-pitch-yaw: fixed-axis x, then y, then z."""
+    return _rz(rpy[2]) @ _ry(rpy[1]) @ _rx(rpy[0])
+
+
+def _about(axis, angle):
+    """Turn by ``angle`` about the unit ``axis``: the matrix exponential by its series."""
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) * angle
+    R, term = np.eye(3), np.eye(3)
+    for k in range(1, 30):
+        term = term @ K / k
+        R = R + term
+    return R
+
+
 def _rpy_xyz(el):
     o = el.find("origin")
     xyz = [0.0, 0.0, 0.0] if o is None else [float(v) for v in o.get("xyz", "0 0 0").split()]
     rpy = [0.0, 0.0, 0.0] if o is None else [float(v) for v in o.get("rpy", "0 0 0").split()]
     T = np.eye(4)
-    T[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # extrinsic x, y, z = URDF rpy
+    T[:3, :3] = _rpy(rpy)
     T[:3, 3] = xyz
     return T
 
@@ -54,7 +83,7 @@ def _oracle_frames(path, q, tip="panda_hand_tcp"):
         if j.get("type") == "revolute":
             axis = np.array([float(v) for v in j.find("axis").get("xyz").split()])
             M = np.eye(4)
-            M[:3, :3] = Rotation.from_rotvec(axis * q[k]).as_matrix()
+            M[:3, :3] = _about(axis, q[k])
             T = T @ M
             frames.append(T.copy())
             k += 1
@@ -111,7 +140,7 @@ def test_panda_collision_volumes_against_trimesh(panda, panda_path):
     link7 = trimesh.load(os.path.join(meshes, "link7.stl"), force="mesh")
     hand = trimesh.load(os.path.join(meshes, "hand.stl"), force="mesh")
     T_hand = np.eye(4)
-    T_hand[:3, :3] = Rotation.from_euler("z", -np.pi / 4).as_matrix()
+    T_hand[:3, :3] = _rz(-np.pi / 4)
     T_hand[2, 3] = 0.107
     hand.apply_transform(T_hand)
     sizes = [
@@ -134,7 +163,7 @@ def test_panda_inertials_fold_the_hand_into_link7(panda):
     m7, m_hand, m_finger = 0.735522, 0.73, 0.015
     assert panda.masses[6] == pytest.approx(m7 + m_hand + 2 * m_finger, rel=1e-12)
     c7 = np.array([1.0517e-02, -4.252e-03, 6.1597e-02])
-    R = Rotation.from_euler("z", -np.pi / 4).as_matrix()
+    R = _rz(-np.pi / 4)
     c_hand = R @ [-0.01, 0, 0.03] + [0, 0, 0.107]
     c_fingers = np.array([0, 0, 0.107 + 0.0584])
     com = (m7 * c7 + m_hand * c_hand + 2 * m_finger * c_fingers) / panda.masses[6]
@@ -189,7 +218,7 @@ def _inertial(mass, xyz, diag, rpy="0 0 0"):
 
 def _T(xyz=(0, 0, 0), rpy=(0, 0, 0)):
     T = np.eye(4)
-    T[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()
+    T[:3, :3] = _rpy(rpy)
     T[:3, 3] = xyz
     return T
 

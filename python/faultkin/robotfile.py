@@ -252,11 +252,12 @@ def _object(where: str, spec: dict, file_dir: str):
                 density,
             )
         elif shape == "mesh":
-            from ._mesh import closed, load_mesh
+            from ._mesh import load_mesh
+            from .urdf import closed_mesh
 
             file = os.path.join(file_dir, str(spec["file"]))
             mesh, name = load_mesh(file)
-            mesh = closed(mesh, name)
+            mesh = closed_mesh(mesh, name)
             if "scale" in spec:
                 s = _num(f"{where}.scale", spec["scale"], (3,))
                 mesh = mesh.copy()

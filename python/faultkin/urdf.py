@@ -35,7 +35,7 @@ import numpy as np
 
 from . import _core
 from ._mesh import closed, load_mesh
-from .errors import FaultkinError, MeshError, URDFError
+from .errors import FaultkinError, MeshError, MissingDependencyError, URDFError
 
 __all__ = ["load_urdf", "link_meshes", "resolve_filename", "combine_inertials"]
 
@@ -299,7 +299,7 @@ class _Geometry:
         path = resolve_filename(mesh.filename, self.p.path, self.package_dirs)
         if path not in self.cache:
             loaded, name = load_mesh(path)
-            self.cache[path] = closed(loaded, name)
+            self.cache[path] = closed_mesh(loaded, name)
         solid = self.cache[path]
         scale = mesh.scale
         if scale is not None:
@@ -315,6 +315,18 @@ class _Geometry:
             return _core.Moments.from_mesh(solid)
         except FaultkinError as exc:
             raise MeshError(f"mesh {path}: {exc}") from exc
+
+
+def closed_mesh(mesh, name: str):
+    """``faultkin._mesh.closed`` (repair of open meshes), with trimesh's optional repair
+    dependency reported as MissingDependencyError instead of a bare ImportError."""
+    try:
+        return closed(mesh, name)
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"{name} is not a closed surface, and repairing it needs {exc.name or 'networkx'}: "
+            f"pip install {exc.name or 'networkx'}"
+        ) from exc
 
 
 def _inertial(link) -> tuple[float, np.ndarray, np.ndarray] | None:
