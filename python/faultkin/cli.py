@@ -26,10 +26,10 @@ app = typer.Typer(
     help=(
         "Fault-tolerant manipulators: Euclidean-space measures of joint failures (English & "
         "Maciejewski) and fault-tolerant design (Paredis & Khosla).\n\n"
-        "Examples:\n\n"
-        "  faultkin info panda\n\n"
-        "  faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1\n\n"
-        "  faultkin measures arm.urdf --tip tool0 --failure free-swinging --phi path --json\n\n"
+        "\b\nExamples:\n"
+        "  faultkin info panda\n"
+        "  faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1\n"
+        "  faultkin measures arm.urdf --tip tool0 --failure free-swinging --phi path --json\n"
         "  faultkin reproduce all --out report"
     ),
 )
@@ -49,19 +49,22 @@ class _Consoles:
 
 _c = _Consoles()
 
-RobotArg = Annotated[str, typer.Argument(help="built-in name, robot file (.toml) or URDF (.urdf)")]
-TipOpt = Annotated[str | None, typer.Option("--tip", help="URDF: the chain's last link")]
+RobotArg = Annotated[
+    str,
+    typer.Argument(metavar="ROBOT", help="built-in name, robot file (.toml) or URDF (.urdf)"),
+]
+TipOpt = Annotated[
+    str | None, typer.Option("--tip", metavar="LINK", help="URDF: the chain's last link")
+]
 PkgOpt = Annotated[
     list[str] | None,
     typer.Option(
-        "--package-dir", help="URDF: directory searched for package:// meshes (repeatable)"
+        "--package-dir",
+        metavar="DIR",
+        help="URDF: directory searched for package:// meshes (repeatable)",
     ),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="print JSON instead of tables")]
-
-
-class _BadInput(Exception):
-    pass
 
 
 def _fail(message: str):
@@ -175,7 +178,11 @@ def _handle(fn):
 def info(robot: RobotArg, tip: TipOpt = None, package_dir: PkgOpt = None, json_: JsonOpt = False):
     """Joints, types, limits, masses and object sets of ROBOT.
 
-    Examples:  faultkin info rrc-k1207i   |   faultkin info panda --json
+    \b
+    Examples:
+      faultkin info rrc-k1207i
+      faultkin info examples/robots/scara-rrp.toml --json
+      faultkin info arm.urdf --tip tool0 --package-dir ~/ws/src
     """
 
     def run():
@@ -238,20 +245,30 @@ def measures(
         list[str] | None,
         typer.Option(
             "--q",
+            metavar="Q",
             help="configuration, n values: --q 0,-1,... (default: mid-range of the limits)",
         ),
     ] = None,
     failure: Annotated[
-        str, typer.Option(help="calibration:VALUE | locked[:Q,...] | free-swinging[:GX,GY,GZ]")
+        str,
+        typer.Option(
+            metavar="MODE", help="calibration:VALUE | locked[:Q,...] | free-swinging[:GX,GY,GZ]"
+        ),
     ] = "calibration:0.1",
     phi: Annotated[
-        str, typer.Option(help="point error: path (EM eq. 2) or euclidean (eq. 3)")
+        str,
+        typer.Option(metavar="PHI", help="point error: path (EM eq. 2) or euclidean (eq. 3)"),
     ] = "euclidean",
     objects: Annotated[
         str | None,
-        typer.Option(help="collision | visual | inertial | cylinders | objects FILE (.toml)"),
+        typer.Option(
+            metavar="SET|FILE",
+            help="collision | visual | inertial | cylinders | another set | objects FILE (.toml)",
+        ),
     ] = None,
-    density: Annotated[float, typer.Option(help="weighting rho of the objects")] = 1.0,
+    density: Annotated[
+        float, typer.Option(metavar="RHO", help="weighting rho of the objects")
+    ] = 1.0,
     gradient: Annotated[bool, typer.Option("--gradient", help="also d(ô_i)/d(q_j)")] = False,
     tip: TipOpt = None,
     package_dir: PkgOpt = None,
@@ -259,11 +276,11 @@ def measures(
 ):
     """The multi-object failure measures ô_i (EM eq. 22) of every joint i of ROBOT at --q.
 
+    \b
     Examples:
-
       faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1
-
       faultkin measures panda --failure free-swinging --phi path --objects collision --gradient
+      faultkin measures scara.toml --failure locked:0,0,0.1 --objects payload --json
     """
     from . import _core
 
@@ -330,9 +347,14 @@ def measures(
 @app.command(short_help="Write the reproduction report (index.html, results.json).")
 def reproduce(
     which: Annotated[
-        str, typer.Argument(help="all | robots | english-maciejewski | paredis-khosla")
+        str,
+        typer.Argument(
+            metavar="[PART]", help="all | robots | english-maciejewski | paredis-khosla"
+        ),
     ] = "all",
-    out_dir: Annotated[str, typer.Option("--out", help="output directory")] = "report",
+    out_dir: Annotated[
+        str, typer.Option("--out", metavar="DIR", help="output directory")
+    ] = "report",
     quick: Annotated[
         bool, typer.Option("--quick", help="coarse settings that finish in seconds")
     ] = False,
@@ -341,7 +363,10 @@ def reproduce(
     """Reproduce the papers' examples: writes OUT/index.html (open it in a browser) and
     OUT/results.json.
 
-    Examples:  faultkin reproduce all --out report   |   faultkin reproduce robots --quick
+    \b
+    Examples:
+      faultkin reproduce all --out report
+      faultkin reproduce robots --quick --out /tmp/robots
     """
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
