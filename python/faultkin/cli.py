@@ -280,7 +280,7 @@ def measures(
     Examples:
       faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1
       faultkin measures panda --failure free-swinging --phi path --objects collision --gradient
-      faultkin measures scara.toml --failure locked:0,0,0.1 --objects payload --json
+      faultkin measures scara.toml --q 0.5,0.3,0.1 --failure locked:0,0,0 --json
     """
     from . import _core
 
