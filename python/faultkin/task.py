@@ -128,7 +128,9 @@ class Acceptability:
     """Acceptability maps (PK Figs. 8-12) of a preimage.
 
     ``blocked[s][j]`` (n_alpha, n_beta): -1 where the ROD with joint j frozen reaches the end
-    of the path, -2 on invalid cells, else the α-sample index where it gets blocked.
+    of the path, -2 on invalid cells, else the α-sample index where it gets blocked (exact when
+    computed with ``exact=True``; otherwise a neighbouring cell's, for cells inside a blocked
+    region).
     ``rod_det[s][j]``: the ROD determinant (its zero set is the internally singular locus).
     """
 
@@ -184,12 +186,15 @@ class Acceptability:
 
 
 def acceptability(robot, path_or_preimage, n_alpha: int = 200, n_beta: int = 360, joints=None,
-                  singular_det: float = 1e-6, max_jump: float = 0.25, qlim: bool = False, **kw) -> Acceptability:
+                  singular_det: float = 1e-6, max_jump: float = 0.25, qlim: bool = False, exact: bool = False,
+                  **kw) -> Acceptability:
     """Acceptability of every (α, β) of the preimage for a failure of each joint in ``joints``
     (default all): the ROD with that joint frozen is continued along the rest of the path and
     must neither meet an internal singularity (|det J_ROD| < ``singular_det`` or a sign change)
     nor lose the path (a Newton jump above ``max_jump`` rad, or no convergence after halving the
-    path step six times)."""
+    path step six times). Rows are swept from the end of the path and a cell whose one-sample
+    continuation lands between two cells of the next row sharing one fate takes that fate; cells
+    near a boundary are followed to the end (``exact=True`` follows every cell)."""
     pre = path_or_preimage
     if not isinstance(pre, Preimage):
         pre = preimage(robot, path_or_preimage, n_alpha=n_alpha, n_beta=n_beta, qlim=qlim, **kw)
@@ -200,8 +205,8 @@ def acceptability(robot, path_or_preimage, n_alpha: int = 200, n_beta: int = 360
         det = np.full((robot.n,) + sheet.valid.shape, np.nan)
         for j in joints:
             codes[j], det[j] = _core._acceptability(
-                robot, pre.samples, pre.task_rows, sheet.thetas, sheet.valid.ravel().tolist(), j,
-                singular_det, max_jump, qlim,
+                robot, pre.samples, pre.task_rows, sheet.thetas, sheet.valid.ravel().tolist(), sheet.closed, j,
+                singular_det, max_jump, qlim, exact,
             )
         blocked.append(codes)
         dets.append(det)

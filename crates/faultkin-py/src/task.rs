@@ -74,7 +74,7 @@ pub fn _preimage<'py>(
 /// Acceptability codes (N, n_beta) int64 (-1 reaches the end, -2 invalid, l blocked at sample l)
 /// and ROD determinants (N, n_beta) of one preimage sheet for a failure of joint `frozen`.
 #[pyfunction]
-#[pyo3(signature = (robot, samples, task_rows, thetas, valid, frozen, singular_det = 1e-6, max_jump = 0.25, qlim = false))]
+#[pyo3(signature = (robot, samples, task_rows, thetas, valid, closed, frozen, singular_det = 1e-6, max_jump = 0.25, qlim = false, exact = false))]
 pub fn _acceptability<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
@@ -82,10 +82,12 @@ pub fn _acceptability<'py>(
     task_rows: Vec<usize>,
     thetas: &Bound<'py, PyAny>,
     valid: Vec<bool>,
+    closed: bool,
     frozen: usize,
     singular_det: f64,
     max_jump: f64,
     qlim: bool,
+    exact: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let r = &robot.inner;
     let n = r.n();
@@ -99,8 +101,8 @@ pub fn _acceptability<'py>(
     if valid.len() != n_alpha * n_beta {
         return Err(dimension(py, format!("valid: expected {} entries, got {}", n_alpha * n_beta, valid.len())));
     }
-    let sheet = task::PreimageSheet { thetas: th.data, valid, closed: false };
-    let opts = AcceptOptions { singular_det, max_jump, qlim, ..AcceptOptions::default() };
+    let sheet = task::PreimageSheet { thetas: th.data, valid, closed };
+    let opts = AcceptOptions { singular_det, max_jump, qlim, exact, ..AcceptOptions::default() };
     let (codes, dets) = detached(py, || task::acceptability(r, &tr, &t, &sheet, n_beta, frozen, &opts))?;
     let codes = codes.into_pyarray(py).reshape([n_alpha, n_beta])?.into_any();
     Ok((codes, array(py, dets, &[n_alpha, n_beta])?))

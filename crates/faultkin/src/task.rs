@@ -85,6 +85,28 @@ pub(crate) fn solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> Option<f
     Some(det)
 }
 
+/// The rotation vector (axis × angle) of `r`, accurate for small angles too: the acos of the
+/// trace loses half the digits near the identity, so the angle is taken as
+/// `atan2(‖vee(R − Rᵀ)‖/2, (tr R − 1)/2)`.
+pub fn rotation_error(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    let w = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let sin = w.norm();
+    let cos = (m.trace() - 1.0) * 0.5;
+    let angle = sin.atan2(cos);
+    if sin < 1e-12 {
+        if cos > 0.0 {
+            return w; // θ ≈ sin θ
+        }
+        // θ ≈ π: the axis is the dominant column of R + 1
+        let sym = m + nalgebra::Matrix3::identity();
+        let k = (0..3).max_by(|&a, &b| sym[(a, a)].total_cmp(&sym[(b, b)])).unwrap_or(0);
+        let axis = sym.column(k).normalize();
+        return axis * angle;
+    }
+    w * (angle / sin)
+}
+
 /// Linear interpolation of poses: positions linearly, rotations along the geodesic.
 pub fn interpolate_pose(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>, s: f64) -> IsometryMatrix3<f64> {
     let p = a.translation.vector.lerp(&b.translation.vector, s);
@@ -159,7 +181,7 @@ impl TaskSolver {
         self.kin.update_unchecked(robot, q);
         let tip = &self.kin.tip;
         let dp = tip.translation.vector - target.translation.vector;
-        let dr = (tip.rotation * target.rotation.inverse()).scaled_axis();
+        let dr = rotation_error(&(tip.rotation * target.rotation.inverse()));
         let full = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
         let mut norm: f64 = 0.0;
         for (k, &r) in rows.rows().iter().enumerate() {
@@ -494,8 +516,14 @@ pub fn preimage(
     let branches = trace_manifolds(robot, rows, &targets[0], seeds, opts)?;
     let n_alpha = targets.len();
     let mut sheets = Vec::with_capacity(branches.len());
+    let mut solver = TaskSolver::new(robot, rows);
+    let mut dq = vec![0.0; n];
     for branch in &branches {
-        let start = resample(robot, branch, n_beta);
+        // resampling interpolates between traced points: put them back on the manifold
+        let mut start = resample(robot, branch, n_beta);
+        for q in start.chunks_mut(n) {
+            solver.project(robot, q, rows, &targets[0], None, &opts.newton, &mut dq);
+        }
         let mut thetas = vec![0.0; n_alpha * n_beta * n];
         let mut valid = vec![false; n_alpha * n_beta];
         thetas[..n_beta * n].copy_from_slice(&start);
@@ -552,6 +580,8 @@ pub struct AcceptOptions {
     /// Halvings of a path step tried before giving up.
     pub max_halvings: usize,
     pub qlim: bool,
+    /// Follow every cell's ROD to the end instead of reusing the next row's fates.
+    pub exact: bool,
     pub newton: NewtonOptions,
 }
 
@@ -562,6 +592,7 @@ impl Default for AcceptOptions {
             max_jump: 0.25,
             max_halvings: 6,
             qlim: false,
+            exact: false,
             newton: NewtonOptions { tol: 1e-9, ..NewtonOptions::default() },
         }
     }
@@ -583,6 +614,23 @@ pub fn follow_rod(
     q: &mut [f64],
     dq: &mut [f64],
 ) -> Option<usize> {
+    follow_rod_until(robot, rows, targets, start, targets.len() - 1, q0, frozen, opts, solver, q, dq)
+}
+
+/// [`follow_rod`] up to path sample `end` only, leaving the posture reached there in `q`.
+pub fn follow_rod_until(
+    robot: &Robot,
+    rows: &TaskRows,
+    targets: &[IsometryMatrix3<f64>],
+    start: usize,
+    end: usize,
+    q0: &[f64],
+    frozen: usize,
+    opts: &AcceptOptions,
+    solver: &mut TaskSolver,
+    q: &mut [f64],
+    dq: &mut [f64],
+) -> Option<usize> {
     q.copy_from_slice(q0);
     solver.error(robot, q, rows, &targets[start]);
     let det0 = solver.rod_det(robot, rows, frozen);
@@ -594,7 +642,7 @@ pub fn follow_rod(
     // secant predictor: the last accepted step, scaled to the next one
     let mut velocity = vec![0.0; n];
     let mut have_velocity = false;
-    for l in start + 1..targets.len() {
+    for l in start + 1..=end {
         // Sub-steps from sample l−1 to l, halved while Newton fails.
         let mut s: f64 = 0.0;
         let mut h: f64 = 1.0;
@@ -637,6 +685,13 @@ pub fn follow_rod(
 /// `-1` reaches the end of the path, `-2` invalid cell, `l ≥ 0` the α sample where the ROD gets
 /// blocked. Also the ROD determinant at every cell (its zero set is the internally singular
 /// locus). Both `n_alpha × n_beta`.
+///
+/// Rows are swept backwards from the end of the path. A cell's ROD is continued one path sample,
+/// to a posture on the next row's preimage; when that posture lies between two neighbouring cells
+/// of the next row that share one fate and the sign of `det J_ROD`, it shares that fate too (the
+/// continuation is deterministic and the fate is constant between them; for two blocked
+/// neighbours the blocking sample of the nearer one is taken). Otherwise — near the boundary of
+/// the acceptable set, or when `opts.exact` — the ROD is followed to the end.
 pub fn acceptability(
     robot: &Robot,
     rows: &TaskRows,
@@ -654,31 +709,109 @@ pub fn acceptability(
         )));
     }
     let n = robot.n();
-    let cells = targets.len() * n_beta;
-    let mut packed = vec![0.0; cells * 2];
-    for_each_row(
-        cells,
-        2,
-        &mut packed,
-        || (TaskSolver::new(robot, rows), vec![0.0; n], vec![0.0; n]),
-        |(solver, q, dq), cell, out| {
-            let q0 = &sheet.thetas[cell * n..(cell + 1) * n];
-            solver.error(robot, q0, rows, &targets[cell / n_beta]);
-            out[1] = solver.rod_det(robot, rows, frozen);
-            out[0] = if !sheet.valid[cell] {
-                -2.0
-            } else {
-                match follow_rod(robot, rows, targets, cell / n_beta, q0, frozen, opts, solver, q, dq) {
-                    None => -1.0,
-                    Some(l) => l as f64,
+    let n_alpha = targets.len();
+    let cells = n_alpha * n_beta;
+    if sheet.thetas.len() != cells * n || sheet.valid.len() != cells {
+        return Err(FaultkinError::dimension("preimage sheet", format!("{cells} cells"), format!("{} cells", sheet.valid.len())));
+    }
+    let theta = |i: usize, b: usize| &sheet.thetas[(i * n_beta + b) * n..(i * n_beta + b + 1) * n];
+    let mut codes = vec![-2_i64; cells];
+    let mut dets = vec![0.0_f64; cells];
+    let mut row_out = vec![0.0_f64; n_beta * 2];
+    for i in (0..n_alpha).rev() {
+        let next_codes = if i + 1 < n_alpha { Some(&codes[(i + 1) * n_beta..(i + 2) * n_beta]) } else { None };
+        let next_dets = if i + 1 < n_alpha { Some(&dets[(i + 1) * n_beta..(i + 2) * n_beta]) } else { None };
+        for_each_row(
+            n_beta,
+            2,
+            &mut row_out,
+            || (TaskSolver::new(robot, rows), vec![0.0; n], vec![0.0; n]),
+            |(solver, q, dq), b, out| {
+                let q0 = theta(i, b);
+                solver.error(robot, q0, rows, &targets[i]);
+                let det0 = solver.rod_det(robot, rows, frozen);
+                out[1] = det0;
+                if !sheet.valid[i * n_beta + b] {
+                    out[0] = -2.0;
+                    return Ok(());
                 }
-            };
-            Ok(())
-        },
-    )?;
-    let codes = packed.chunks(2).map(|c| c[0] as i64).collect();
-    let dets = packed.chunks(2).map(|c| c[1]).collect();
+                let full = |solver: &mut TaskSolver, q: &mut [f64], dq: &mut [f64]| {
+                    follow_rod(robot, rows, targets, i, q0, frozen, opts, solver, q, dq).map_or(-1.0, |l| l as f64)
+                };
+                let (Some(nc), Some(nd)) = (next_codes, next_dets) else {
+                    out[0] = if det0.abs() < opts.singular_det { i as f64 } else { -1.0 };
+                    return Ok(());
+                };
+                if opts.exact {
+                    out[0] = full(solver, q, dq);
+                    return Ok(());
+                }
+                if let Some(l) = follow_rod_until(robot, rows, targets, i, i + 1, q0, frozen, opts, solver, q, dq) {
+                    out[0] = l as f64;
+                    return Ok(());
+                }
+                // Both neighbours reach the end, or both are blocked (then at about the same
+                // sample: the nearer neighbour's is taken).
+                let same_fate = |x: i64, y: i64| (x == -1) == (y == -1) && x != -2 && y != -2;
+                out[0] = match bracket(robot, sheet, n_beta, i + 1, b, q) {
+                    Some((b1, b2))
+                        if same_fate(nc[b1], nc[b2])
+                            && nd[b1].signum() == det0.signum()
+                            && nd[b2].signum() == det0.signum() =>
+                    {
+                        nc[b1] as f64
+                    }
+                    _ => full(solver, q, dq),
+                };
+                Ok(())
+            },
+        )?;
+        for b in 0..n_beta {
+            codes[i * n_beta + b] = row_out[2 * b] as i64;
+            dets[i * n_beta + b] = row_out[2 * b + 1];
+        }
+    }
     Ok((codes, dets))
+}
+
+/// The two neighbouring cells of row `i` between which the posture `q` lies: the nearest cell
+/// within a window around `b` and the nearer of its two neighbours; `None` when `q` is farther
+/// from the row than its cells are from each other (not bracketed).
+fn bracket(robot: &Robot, sheet: &PreimageSheet, n_beta: usize, i: usize, b: usize, q: &[f64]) -> Option<(usize, usize)> {
+    const WINDOW: isize = 6;
+    let n = robot.n();
+    let at = |c: usize| &sheet.thetas[(i * n_beta + c) * n..(i * n_beta + c + 1) * n];
+    let wrap = |c: isize| -> Option<usize> {
+        if sheet.closed {
+            Some(c.rem_euclid(n_beta as isize) as usize)
+        } else if c >= 0 && (c as usize) < n_beta {
+            Some(c as usize)
+        } else {
+            None
+        }
+    };
+    let (mut best, mut best_d) = (None, f64::INFINITY);
+    for off in -WINDOW..=WINDOW {
+        if let Some(c) = wrap(b as isize + off) {
+            let d = wrapped_distance(robot, at(c), q);
+            if d < best_d {
+                best_d = d;
+                best = Some(c);
+            }
+        }
+    }
+    let b1 = best?;
+    let neighbours = [wrap(b1 as isize - 1), wrap(b1 as isize + 1)];
+    let (b2, d2) = neighbours
+        .iter()
+        .flatten()
+        .map(|&c| (c, wrapped_distance(robot, at(c), q)))
+        .min_by(|x, y| x.1.total_cmp(&y.1))?;
+    let spacing = wrapped_distance(robot, at(b1), at(b2));
+    if best_d > spacing || d2 > 2.0 * spacing || !sheet.valid[i * n_beta + b1] || !sheet.valid[i * n_beta + b2] {
+        return None;
+    }
+    Some((b1, b2))
 }
 
 /// A target pose from a position (identity orientation).
