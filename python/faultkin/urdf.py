@@ -14,7 +14,11 @@ link of the k-th actuated joint on that path; frame 0 of :meth:`Robot.frames` is
   ``<origin>``) combine by mass, centre of mass and the parallel-axis theorem.
 - Object sets (``robot.link_objects("collision")``, ``"visual"``): meshes (with ``scale``) and
   box/cylinder/sphere primitives of every link, moved into the link frame and summed exactly, at
-  density 1.
+  density 1 (the moments of the parts add, so parts that overlap count twice, as in EM eq. 22).
+  Open meshes are repaired when trimesh can close them; otherwise MeshError names the file.
+- A mimic joint off the chain follows its master's held value; a mimic joint on the chain, or
+  one that follows a chain joint, is an error (the robot's joints are independent). Floating and
+  planar joints below ``base`` are errors; so is a link with two parent joints (a closed loop).
 
 Errors are :class:`faultkin.errors.URDFError` (naming the file and the joint or link) or
 :class:`faultkin.errors.MeshError` (naming the mesh file).
