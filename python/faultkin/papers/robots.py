@@ -229,7 +229,10 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
         "the multi-object measure ô_i of EM eq. (22) of every joint at a reference "
         "configuration (mid-range of the joint limits, 0 where unbounded), for a 0.1 rad "
         "calibration error (Euclidean point error, eq. 3) and a free-swinging failure under "
-        "gravity −z (path-length point error, eq. 2), objects at ρ = 1 m⁻³. The papers give no "
+        "gravity −z (path-length point error, eq. 2), objects at ρ = 1 m⁻³. A free-swinging "
+        "ô_i is 0 where gravity exerts no torque about joint i (a vertical axis, or the outboard "
+        "centre of mass already lowest), so the planar arm, whose axes are vertical, does not "
+        "move. The papers give no "
         "numbers for these configurations; the reference column is an independent evaluation of "
         "the same quantity (eq. 22 summed object by object; the Panda's volume from trimesh)."
     )
