@@ -54,3 +54,42 @@ where
         None => run(out),
     }
 }
+
+/// [`for_each_row`] with two outputs per row: `out_a` (rows × `width_a`) and `out_b`
+/// (rows × `width_b`), written in place so that no packed buffer has to be split and copied.
+pub fn for_each_row2<W, I, F>(
+    rows: usize,
+    (width_a, out_a): (usize, &mut [f64]),
+    (width_b, out_b): (usize, &mut [f64]),
+    init: I,
+    f: F,
+) -> Result<()>
+where
+    I: Fn() -> W + Sync + Send,
+    F: Fn(&mut W, usize, &mut [f64], &mut [f64]) -> Result<()> + Sync + Send,
+{
+    debug_assert_eq!(out_a.len(), rows * width_a);
+    debug_assert_eq!(out_b.len(), rows * width_b);
+    if rows == 0 || width_a == 0 || width_b == 0 {
+        return Ok(());
+    }
+    let threads = requested_threads();
+    if rows < PARALLEL_MIN_ROWS || threads == Some(1) {
+        let mut ws = init();
+        for (row, (a, b)) in out_a.chunks_mut(width_a).zip(out_b.chunks_mut(width_b)).enumerate() {
+            f(&mut ws, row, a, b)?;
+        }
+        return Ok(());
+    }
+    let run = |out_a: &mut [f64], out_b: &mut [f64]| {
+        out_a
+            .par_chunks_mut(width_a)
+            .zip(out_b.par_chunks_mut(width_b))
+            .enumerate()
+            .try_for_each_init(&init, |ws, (row, (a, b))| f(ws, row, a, b))
+    };
+    match threads.and_then(pool) {
+        Some(p) => p.install(|| run(out_a, out_b)),
+        None => run(out_a, out_b),
+    }
+}

@@ -4,7 +4,7 @@
 
 use nalgebra::{IsometryMatrix3, Vector3};
 
-use crate::batch::for_each_row;
+use crate::batch::{for_each_row, for_each_row2};
 use crate::error::{FaultkinError, Result};
 use crate::failure::{FailureMode, OutboardComs};
 use crate::kinematics::Kinematics;
@@ -187,20 +187,13 @@ pub fn measures_gradient(
     failure.validate(robot)?;
     check_failure_rows(failure, rows)?;
     let n = robot.n();
-    let width = n + n * n;
-    let mut packed = vec![0.0; rows * width];
-    for_each_row(rows, width, &mut packed, || Evaluator::new(robot), |ev, r, o| {
+    let mut values = vec![0.0; rows * n];
+    let mut grads = vec![0.0; rows * n * n];
+    for_each_row2(rows, (n, &mut values), (n * n, &mut grads), || Evaluator::new(robot), |ev, r, v, g| {
         ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
-        let (values, grad) = o.split_at_mut(n);
-        ev.measures_gradient_into(robot, objects, phi, values, grad);
+        ev.measures_gradient_into(robot, objects, phi, v, g);
         Ok(())
     })?;
-    let mut values = Vec::with_capacity(rows * n);
-    let mut grads = Vec::with_capacity(rows * n * n);
-    for chunk in packed.chunks(width) {
-        values.extend_from_slice(&chunk[..n]);
-        grads.extend_from_slice(&chunk[n..]);
-    }
     Ok((values, grads))
 }
 

@@ -244,9 +244,11 @@ fn free_swing(
             let dz = d.dot(&z);
             let s = z.dot(&d.cross(g));
             let cth = d.dot(g) - dz * gz;
-            let c_perp = (d - z * dz).norm();
-            let g_perp = (g - z * gz).norm();
-            if c_perp <= NO_TORQUE * (1.0 + d.norm()) || g_perp <= NO_TORQUE * g.norm() {
+            // |c⊥|² ≤ tol²(1 + |d|²) and |g⊥|² ≤ tol²|g|², no roots; c⊥ and g⊥ are formed as
+            // vectors because |g|² − (g·z)² cancels catastrophically when g is along z
+            let tol2 = NO_TORQUE * NO_TORQUE;
+            let (c_perp2, g_perp2) = ((d - z * dz).norm_squared(), (g - z * gz).norm_squared());
+            if c_perp2 <= tol2 * (1.0 + d.norm_squared()) || g_perp2 <= tol2 * g.norm_squared() {
                 return Ok(0.0);
             }
             let swing = s.atan2(cth);

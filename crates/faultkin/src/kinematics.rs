@@ -2,7 +2,7 @@
 //! model/data split): the frame of every link, and the point and direction of every joint axis,
 //! all in the world frame. Computed from `(&Robot, q)`; reusable without allocation.
 
-use nalgebra::{IsometryMatrix3, Matrix6xX, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Matrix6xX, Rotation3, Translation3, Vector3};
 
 use crate::error::{check_finite, check_len, Result};
 use crate::robot::{JointType, Robot};
@@ -52,10 +52,34 @@ impl Kinematics {
         let mut t = robot.base;
         self.frames[0] = t;
         for (k, joint) in robot.joints.iter().enumerate() {
-            let joint_frame = t * joint.before;
+            // DH joints (standard revolute: no placement before the motion; every DH joint
+            // moves about/along local z) take the short paths: the same products, fewer flops.
+            let joint_frame = if is_identity(&joint.before) { t } else { t * joint.before };
             self.axis_points[k] = joint_frame.translation.vector;
-            self.axis_dirs[k] = joint_frame.rotation * joint.axis.into_inner();
-            t = joint_frame * joint.motion(q[k]) * joint.after;
+            let moved = if joint.axis == Vector3::z_axis() {
+                let (r, z) = (joint_frame.rotation.matrix(), joint_frame.rotation.matrix().column(2).into_owned());
+                self.axis_dirs[k] = z;
+                match joint.kind {
+                    JointType::Revolute => {
+                        // R·Rz(q): only the first two columns turn
+                        let (s, c) = q[k].sin_cos();
+                        let (x, y) = (r.column(0).into_owned(), r.column(1).into_owned());
+                        let rot = Matrix3::from_columns(&[x * c + y * s, y * c - x * s, z]);
+                        IsometryMatrix3::from_parts(
+                            joint_frame.translation,
+                            Rotation3::from_matrix_unchecked(rot),
+                        )
+                    }
+                    JointType::Prismatic => IsometryMatrix3::from_parts(
+                        Translation3::from(joint_frame.translation.vector + z * q[k]),
+                        joint_frame.rotation,
+                    ),
+                }
+            } else {
+                self.axis_dirs[k] = joint_frame.rotation * joint.axis.into_inner();
+                joint_frame * joint.motion(q[k])
+            };
+            t = if is_identity(&joint.after) { moved } else { moved * joint.after };
             self.frames[k + 1] = t;
         }
         self.tip = t * robot.tool;
@@ -89,4 +113,10 @@ impl Kinematics {
             col[3..].copy_from_slice(w.as_slice());
         }
     }
+}
+
+/// Exactly the identity placement (as DH tables give), so its product can be skipped.
+#[inline]
+fn is_identity(t: &IsometryMatrix3<f64>) -> bool {
+    t.translation.vector == Vector3::zeros() && *t.rotation.matrix() == Matrix3::identity()
 }
