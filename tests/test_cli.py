@@ -225,8 +225,22 @@ def test_reproduce_robots_json_and_files(tmp_path):
     np.testing.assert_allclose(
         data["robots"]["rrc-k1207i"]["calibration"]["measures"], want, rtol=1e-14
     )
-    plain = runner.invoke(app, ["reproduce", "robots", "--out", str(out), "--quick"])
-    assert plain.exit_code == 0 and "index.html" in plain.stdout
+
+
+def test_reproduce_says_where_to_open_the_page(monkeypatch, tmp_path):
+    from faultkin import report
+
+    calls = []
+
+    def fake(out_dir, which="all", quick=False, progress=None):
+        calls.append((out_dir, which, quick))
+        return f"{out_dir}/index.html"
+
+    monkeypatch.setattr(report, "reproduce", fake)
+    monkeypatch.chdir(tmp_path)
+    res = runner.invoke(app, ["reproduce"])
+    assert res.exit_code == 0 and calls == [("report", "all", False)]
+    assert f"open {tmp_path / 'report' / 'index.html'} in a browser" in res.stdout
 
 
 def test_reproduce_exits_1_when_a_section_fails(monkeypatch, tmp_path):
