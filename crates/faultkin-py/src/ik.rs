@@ -10,7 +10,9 @@ use crate::robot::PyRobot;
 
 /// A task from `"pose"`, `"position"` or a sequence of row indices of `[vx, vy, vz, wx, wy, wz]`.
 pub fn task_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Task> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Task::POSE) };
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Task::POSE);
+    };
     if let Ok(name) = obj.extract::<String>() {
         return ok(py, Task::parse(&name));
     }
@@ -21,7 +23,10 @@ pub fn task_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Task
 }
 
 /// Targets from T (4, 4) or (N, 4, 4): the transforms and whether a single one was given.
-pub fn targets(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<IsometryMatrix3<f64>>, bool)> {
+pub fn targets(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<(Vec<IsometryMatrix3<f64>>, bool)> {
     let a = FloatArray::extract(py, obj, "T")?;
     match a.shape.as_slice() {
         [4, 4] => Ok((vec![transform_from_rows(py, &a.data, "T")?], true)),
@@ -34,7 +39,13 @@ pub fn targets(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Isometry
                 .collect::<PyResult<Vec<_>>>()?;
             Ok((t, false))
         }
-        _ => Err(dimension(py, format!("T: expected shape (4, 4) or (N, 4, 4), got {}", a.shape_str()))),
+        _ => Err(dimension(
+            py,
+            format!(
+                "T: expected shape (4, 4) or (N, 4, 4), got {}",
+                a.shape_str()
+            ),
+        )),
     }
 }
 
@@ -54,7 +65,14 @@ pub fn _ikine<'py>(
     max_iter: usize,
     restarts: usize,
     seed: u64,
-) -> PyResult<(Bound<'py, PyAny>, Vec<bool>, Vec<usize>, Bound<'py, PyAny>, Vec<String>, bool)> {
+) -> PyResult<(
+    Bound<'py, PyAny>,
+    Vec<bool>,
+    Vec<usize>,
+    Bound<'py, PyAny>,
+    Vec<String>,
+    bool,
+)> {
     let r = &robot.inner;
     let n = r.n();
     let (t, single) = targets(py, T)?;
@@ -66,17 +84,26 @@ pub fn _ikine<'py>(
             match a.shape.as_slice() {
                 [m] if *m == n => a.data,
                 [k, m] if *m == n && *k == rows => a.data,
-                _ => {
-                    return Err(dimension(
-                        py,
-                        format!("q0: expected shape ({n},) or ({rows}, {n}) (one start per target), got {}", a.shape_str()),
-                    ))
-                }
+                _ => return Err(dimension(
+                    py,
+                    format!(
+                        "q0: expected shape ({n},) or ({rows}, {n}) (one start per target), got {}",
+                        a.shape_str()
+                    ),
+                )),
             }
         }
     };
     let task = task_arg(py, task)?;
-    let opts = IkOptions { task, locked, qlim, tol, max_iter, restarts, seed };
+    let opts = IkOptions {
+        task,
+        locked,
+        qlim,
+        tol,
+        max_iter,
+        restarts,
+        seed,
+    };
     let sols = detached(py, || ik::ikine(r, &t, &q0, &opts))?;
     let mut q = Vec::with_capacity(rows * n);
     for s in &sols {

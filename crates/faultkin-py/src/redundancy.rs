@@ -21,7 +21,13 @@ fn matrix(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DMatri
     let a = FloatArray::extract(py, obj, what)?;
     match a.shape.as_slice() {
         [m, n] => Ok(DMatrix::from_row_slice(*m, *n, &a.data)),
-        _ => Err(dimension(py, format!("{what}: expected a matrix of shape (m, n), got {}", a.shape_str()))),
+        _ => Err(dimension(
+            py,
+            format!(
+                "{what}: expected a matrix of shape (m, n), got {}",
+                a.shape_str()
+            ),
+        )),
     }
 }
 
@@ -29,7 +35,10 @@ fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f6
     let a = FloatArray::extract(py, obj, what)?;
     match a.shape.as_slice() {
         [_] => Ok(a.data),
-        _ => Err(dimension(py, format!("{what}: expected a vector, got shape {}", a.shape_str()))),
+        _ => Err(dimension(
+            py,
+            format!("{what}: expected a vector, got shape {}", a.shape_str()),
+        )),
     }
 }
 
@@ -47,7 +56,11 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 /// Orthonormal basis of the null space of ``J`` (m, n): (n, n − rank).
 #[pyfunction]
 #[pyo3(signature = (J, rtol = None))]
-pub fn nullspace<'py>(py: Python<'py>, J: &Bound<'py, PyAny>, rtol: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+pub fn nullspace<'py>(
+    py: Python<'py>,
+    J: &Bound<'py, PyAny>,
+    rtol: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
     let j = matrix(py, J, "J")?;
     let nsp = ok(py, redundancy::nullspace(&j, rtol))?;
     let shape = [nsp.nrows(), nsp.ncols()];
@@ -71,7 +84,20 @@ pub fn _gradient_projection<'py>(
     let x = vector(py, xdot, "xdot")?;
     let g = vector(py, grad_h, "grad_h")?;
     let n = j.ncols();
-    let out = ok(py, redundancy::gradient_projection(&j, &x, &g, gain, &failed, Damping { epsilon, lambda_max }))?;
+    let out = ok(
+        py,
+        redundancy::gradient_projection(
+            &j,
+            &x,
+            &g,
+            gain,
+            &failed,
+            Damping {
+                epsilon,
+                lambda_max,
+            },
+        ),
+    )?;
     array(py, out, &[n])
 }
 
@@ -87,11 +113,18 @@ pub struct PyObjective {
 #[pymethods]
 impl PyObjective {
     /// ``(value, gradient)`` at q (n,).
-    fn __call__<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<(f64, Bound<'py, PyAny>)> {
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<(f64, Bound<'py, PyAny>)> {
         let n = self.robot.n();
         let c = configs(py, q, n)?;
         if !c.single {
-            return Err(dimension(py, format!("q: expected shape ({n},); use .values for a batch")));
+            return Err(dimension(
+                py,
+                format!("q: expected shape ({n},); use .values for a batch"),
+            ));
         }
         let (r, o) = (&self.robot, &self.inner);
         let (v, g) = detached(py, || {
@@ -144,7 +177,11 @@ pub fn _objective_measures(
         weights,
     };
     ok(py, inner.validate(&r))?;
-    Ok(PyObjective { robot: r, inner, name })
+    Ok(PyObjective {
+        robot: r,
+        inner,
+        name,
+    })
 }
 
 /// ``o_i`` of one object on link ``k`` (EM eq. 6).
@@ -170,7 +207,11 @@ pub fn _objective_object(
         phi: ok(py, Phi::parse(phi))?,
     };
     ok(py, inner.validate(&r))?;
-    Ok(PyObjective { robot: r, inner, name })
+    Ok(PyObjective {
+        robot: r,
+        inner,
+        name,
+    })
 }
 
 /// A Python callable `f(q) -> (value, gradient)` as a core objective; its exception is kept.
@@ -194,9 +235,17 @@ impl ObjectiveFn for Callable<'_> {
             fail(self, e)
         })?;
         if let Some(gout) = grad {
-            let ga = FloatArray::extract(self.py, &g, "objective gradient").map_err(|e| fail(self, e))?;
+            let ga = FloatArray::extract(self.py, &g, "objective gradient")
+                .map_err(|e| fail(self, e))?;
             if ga.data.len() != self.n {
-                let e = dimension(self.py, format!("objective gradient: expected {} values, got {}", self.n, ga.data.len()));
+                let e = dimension(
+                    self.py,
+                    format!(
+                        "objective gradient: expected {} values, got {}",
+                        self.n,
+                        ga.data.len()
+                    ),
+                );
                 return Err(fail(self, e));
             }
             gout.copy_from_slice(&ga.data);
@@ -239,18 +288,44 @@ pub fn _optimize_posture<'py>(
     failed: Vec<usize>,
     max_iter: usize,
     gtol: f64,
-) -> PyResult<(Vec<(Bound<'py, PyAny>, f64, usize, String, f64, f64, f64, Vec<usize>)>, bool)> {
+) -> PyResult<(
+    Vec<(
+        Bound<'py, PyAny>,
+        f64,
+        usize,
+        String,
+        f64,
+        f64,
+        f64,
+        Vec<usize>,
+    )>,
+    bool,
+)> {
     let r = robot.inner.clone();
     let n = r.n();
     let c = configs(py, q0, n)?;
     let sense = ok(py, Sense::parse(sense))?;
-    let opts = PostureOptions { task: task_arg(py, task)?, qlim, failed, max_iter, gtol, ..PostureOptions::default() };
+    let opts = PostureOptions {
+        task: task_arg(py, task)?,
+        qlim,
+        failed,
+        max_iter,
+        gtol,
+        ..PostureOptions::default()
+    };
     let tgt = match T.filter(|o| !o.is_none()) {
         None => None,
         Some(t) => {
             let (t, _) = targets(py, t)?;
             if t.len() != 1 && t.len() != c.rows {
-                return Err(dimension(py, format!("T: expected one target or one per start ({}), got {}", c.rows, t.len())));
+                return Err(dimension(
+                    py,
+                    format!(
+                        "T: expected one target or one per start ({}), got {}",
+                        c.rows,
+                        t.len()
+                    ),
+                ));
             }
             Some(t)
         }
@@ -260,29 +335,69 @@ pub fn _optimize_posture<'py>(
     if let Ok(obj) = objective.cast::<PyObjective>() {
         let obj = obj.get();
         if !Arc::ptr_eq(&obj.robot, &r) && *obj.robot != *r {
-            return Err(crate::errors::invalid(py, "objective was built for another robot"));
+            return Err(crate::errors::invalid(
+                py,
+                "objective was built for another robot",
+            ));
         }
         let (rr, o, tg, qs) = (&r, &obj.inner, &tgt, &c.data);
         detached(py, || {
             o.validate(rr)?;
-            for_each_row(c.rows, width, &mut packed, || o.evaluator(rr), |ev, row, out| {
-                let t = tg.as_ref().map(|t| if t.len() == 1 { &t[0] } else { &t[row] });
-                let res = redundancy::optimize_posture(rr, &qs[row * n..(row + 1) * n], t, ev, sense, &opts)?;
-                pack(&res, n, out);
-                Ok(())
-            })
+            for_each_row(
+                c.rows,
+                width,
+                &mut packed,
+                || o.evaluator(rr),
+                |ev, row, out| {
+                    let t = tg
+                        .as_ref()
+                        .map(|t| if t.len() == 1 { &t[0] } else { &t[row] });
+                    let res = redundancy::optimize_posture(
+                        rr,
+                        &qs[row * n..(row + 1) * n],
+                        t,
+                        ev,
+                        sense,
+                        &opts,
+                    )?;
+                    pack(&res, n, out);
+                    Ok(())
+                },
+            )
         })?;
     } else {
         if !objective.is_callable() {
-            return Err(crate::errors::invalid(py, "objective must be a faultkin objective or a callable f(q) -> (value, gradient)"));
+            return Err(crate::errors::invalid(
+                py,
+                "objective must be a faultkin objective or a callable f(q) -> (value, gradient)",
+            ));
         }
-        let mut cb = Callable { py, f: objective.clone(), n, error: None };
+        let mut cb = Callable {
+            py,
+            f: objective.clone(),
+            n,
+            error: None,
+        };
         for row in 0..c.rows {
-            let t = tgt.as_ref().map(|t| if t.len() == 1 { &t[0] } else { &t[row] });
-            let res = redundancy::optimize_posture(&r, &c.data[row * n..(row + 1) * n], t, &mut cb, sense, &opts);
+            let t = tgt
+                .as_ref()
+                .map(|t| if t.len() == 1 { &t[0] } else { &t[row] });
+            let res = redundancy::optimize_posture(
+                &r,
+                &c.data[row * n..(row + 1) * n],
+                t,
+                &mut cb,
+                sense,
+                &opts,
+            );
             match res {
                 Ok(res) => pack(&res, n, &mut packed[row * width..(row + 1) * width]),
-                Err(e) => return Err(cb.error.take().unwrap_or_else(|| crate::errors::to_py(py, e))),
+                Err(e) => {
+                    return Err(cb
+                        .error
+                        .take()
+                        .unwrap_or_else(|| crate::errors::to_py(py, e)))
+                }
             }
         }
     }

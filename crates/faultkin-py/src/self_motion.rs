@@ -39,7 +39,15 @@ pub fn _self_motion<'py>(
                 match a.shape.as_slice() {
                     [m] if *m == n => Seeds::Given(a.data),
                     [_, m] if *m == n => Seeds::Given(a.data),
-                    _ => return Err(dimension(py, format!("seeds: expected a count or starts of shape (N, {n}), got {}", a.shape_str()))),
+                    _ => {
+                        return Err(dimension(
+                            py,
+                            format!(
+                                "seeds: expected a count or starts of shape (N, {n}), got {}",
+                                a.shape_str()
+                            ),
+                        ))
+                    }
                 }
             }
         }
@@ -47,7 +55,14 @@ pub fn _self_motion<'py>(
     if max_points == 0 {
         return Err(invalid(py, "max_points must be at least 1"));
     }
-    let opts = SelfMotionOptions { task: task_arg(py, task)?, step, qlim, seeds, seed, max_points };
+    let opts = SelfMotionOptions {
+        task: task_arg(py, task)?,
+        step,
+        qlim,
+        seeds,
+        seed,
+        max_points,
+    };
     let target = t[0];
     let branches = detached(py, || self_motion::self_motion(r, &target, &opts))?;
     branches

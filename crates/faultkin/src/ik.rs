@@ -39,7 +39,9 @@ impl Task {
                 )));
             }
             if mask[r] {
-                return Err(FaultkinError::invalid(format!("task row {r} is given twice")));
+                return Err(FaultkinError::invalid(format!(
+                    "task row {r} is given twice"
+                )));
             }
             mask[r] = true;
         }
@@ -99,7 +101,11 @@ impl Task {
 /// `s = vee(R − Rᵀ)/2 = sin θ a` and `c = (tr R − 1)/2 = cos θ`.
 pub fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
     let m = r.matrix();
-    let s = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let s = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    ) * 0.5;
     let c = 0.5 * (m.trace() - 1.0);
     let sn = s.norm();
     if c > -0.9 {
@@ -284,7 +290,13 @@ pub fn clamp_to_limits(robot: &Robot, q: &mut [f64]) {
 }
 
 /// `Δq = Jᵀ (J Jᵀ + λ² 1)⁻¹ e` over the columns of `j` not marked in `frozen` (6 × 6 solve).
-pub(crate) fn dls_step(j: &Matrix6xX<f64>, frozen: &[bool], e: &Vector6<f64>, lambda: f64, out: &mut [f64]) -> bool {
+pub(crate) fn dls_step(
+    j: &Matrix6xX<f64>,
+    frozen: &[bool],
+    e: &Vector6<f64>,
+    lambda: f64,
+    out: &mut [f64],
+) -> bool {
     let mut a = Matrix6::<f64>::zeros();
     for (c, col) in j.column_iter().enumerate() {
         if !frozen[c] {
@@ -363,7 +375,9 @@ impl<'a> IkSolver<'a> {
                 let mut changed = false;
                 for k in 0..n {
                     let [lo, hi] = self.robot.joints[k].limits;
-                    if !self.frozen[k] && ((q[k] <= lo && self.dq[k] < 0.0) || (q[k] >= hi && self.dq[k] > 0.0)) {
+                    if !self.frozen[k]
+                        && ((q[k] <= lo && self.dq[k] < 0.0) || (q[k] >= hi && self.dq[k] > 0.0))
+                    {
                         self.frozen[k] = true;
                         changed = true;
                     }
@@ -400,13 +414,22 @@ impl<'a> IkSolver<'a> {
                 }
             }
         }
-        let reason = if r <= self.opts.tol { IkReason::Converged } else { IkReason::MaxIterations };
+        let reason = if r <= self.opts.tol {
+            IkReason::Converged
+        } else {
+            IkReason::MaxIterations
+        };
         (self.opts.max_iter, r, reason)
     }
 
     /// Solves for `target` from `q0` (validated, finite, length n), then from random restarts
     /// drawn from `rng`. Never fails: an unreachable target gives `success = false`.
-    pub fn solve(&mut self, target: &IsometryMatrix3<f64>, q0: &[f64], rng: &mut SplitMix64) -> IkSolution {
+    pub fn solve(
+        &mut self,
+        target: &IsometryMatrix3<f64>,
+        q0: &[f64],
+        rng: &mut SplitMix64,
+    ) -> IkSolution {
         let n = self.robot.n();
         let mut q = q0.to_vec();
         if self.opts.qlim {
@@ -420,7 +443,10 @@ impl<'a> IkSolver<'a> {
                 for k in 0..n {
                     if self.locked[k] {
                         q[k] = if self.opts.qlim {
-                            q0[k].clamp(self.robot.joints[k].limits[0], self.robot.joints[k].limits[1])
+                            q0[k].clamp(
+                                self.robot.joints[k].limits[0],
+                                self.robot.joints[k].limits[1],
+                            )
                         } else {
                             q0[k]
                         };
@@ -458,7 +484,12 @@ impl<'a> IkSolver<'a> {
 /// Solves IK for every target. `q0s` holds one start (n values, broadcast) or one per target;
 /// an empty `q0s` starts every target at the middle of the sampling ranges. Results in input
 /// order, deterministic for a given seed whatever the thread count.
-pub fn ikine(robot: &Robot, targets: &[IsometryMatrix3<f64>], q0s: &[f64], opts: &IkOptions) -> Result<Vec<IkSolution>> {
+pub fn ikine(
+    robot: &Robot,
+    targets: &[IsometryMatrix3<f64>],
+    q0s: &[f64],
+    opts: &IkOptions,
+) -> Result<Vec<IkSolution>> {
     opts.validate(robot)?;
     let n = robot.n();
     let rows = targets.len();
@@ -480,17 +511,27 @@ pub fn ikine(robot: &Robot, targets: &[IsometryMatrix3<f64>], q0s: &[f64], opts:
     let per_row = starts.len() != n;
     let width = n + 4;
     let mut packed = vec![0.0; rows * width];
-    for_each_row(rows, width, &mut packed, || IkSolver::new(robot, opts), |solver, r, out| {
-        let q0 = if per_row { &starts[r * n..(r + 1) * n] } else { starts };
-        let mut rng = SplitMix64::stream(opts.seed, r as u64);
-        let sol = solver.solve(&targets[r], q0, &mut rng);
-        out[..n].copy_from_slice(&sol.q);
-        out[n] = f64::from(u8::from(sol.success));
-        out[n + 1] = sol.iterations as f64;
-        out[n + 2] = sol.residual;
-        out[n + 3] = sol.reason.code();
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        width,
+        &mut packed,
+        || IkSolver::new(robot, opts),
+        |solver, r, out| {
+            let q0 = if per_row {
+                &starts[r * n..(r + 1) * n]
+            } else {
+                starts
+            };
+            let mut rng = SplitMix64::stream(opts.seed, r as u64);
+            let sol = solver.solve(&targets[r], q0, &mut rng);
+            out[..n].copy_from_slice(&sol.q);
+            out[n] = f64::from(u8::from(sol.success));
+            out[n + 1] = sol.iterations as f64;
+            out[n + 2] = sol.residual;
+            out[n + 3] = sol.reason.code();
+            Ok(())
+        },
+    )?;
     Ok(packed
         .chunks(width)
         .map(|c| IkSolution {
@@ -525,9 +566,17 @@ mod tests {
         let robot = models::planar(&[1.0, 1.0]).expect("model");
         let mut t = IsometryMatrix3::identity();
         t.translation.vector.x = 5.0;
-        let opts = IkOptions { task: Task::POSITION, restarts: 2, ..IkOptions::default() };
+        let opts = IkOptions {
+            task: Task::POSITION,
+            restarts: 2,
+            ..IkOptions::default()
+        };
         let sols = ikine(&robot, &[t], &[], &opts).expect("ik");
         assert!(!sols[0].success);
-        assert!((sols[0].residual - 3.0).abs() < 1e-6, "{}", sols[0].residual);
+        assert!(
+            (sols[0].residual - 3.0).abs() < 1e-6,
+            "{}",
+            sols[0].residual
+        );
     }
 }

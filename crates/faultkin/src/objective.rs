@@ -50,7 +50,12 @@ impl Objective {
     /// Checks the objective against the robot.
     pub fn validate(&self, robot: &Robot) -> Result<()> {
         let failure = match self {
-            Objective::Measures { failure, objects, weights, .. } => {
+            Objective::Measures {
+                failure,
+                objects,
+                weights,
+                ..
+            } => {
                 check_objects(robot, objects)?;
                 check_len("weights (one per joint)", robot.n(), weights.len())?;
                 check_finite("weights", weights)?;
@@ -95,10 +100,16 @@ impl Objective {
             ));
         }
         let mut out = vec![0.0; rows];
-        for_each_row(rows, 1, &mut out, || self.evaluator(robot), |ev, r, o| {
-            o[0] = ev.eval(&qs[r * n..(r + 1) * n], None)?;
-            Ok(())
-        })?;
+        for_each_row(
+            rows,
+            1,
+            &mut out,
+            || self.evaluator(robot),
+            |ev, r, o| {
+                o[0] = ev.eval(&qs[r * n..(r + 1) * n], None)?;
+                Ok(())
+            },
+        )?;
         Ok(out)
     }
 }
@@ -117,16 +128,27 @@ impl ObjectiveFn for ObjectiveEval<'_> {
         let robot = self.robot;
         let n = robot.n();
         match self.objective {
-            Objective::Measures { failure, objects, phi, weights } => match grad {
+            Objective::Measures {
+                failure,
+                objects,
+                phi,
+                weights,
+            } => match grad {
                 None => {
                     self.ev.update_errors(robot, q, failure, 0)?;
-                    self.ev.measures_into(robot, objects, *phi, &mut self.values);
+                    self.ev
+                        .measures_into(robot, objects, *phi, &mut self.values);
                     Ok(weights.iter().zip(&self.values).map(|(w, v)| w * v).sum())
                 }
                 Some(g) => {
                     self.ev.update_error_jacobian(robot, q, failure, 0)?;
-                    self.ev
-                        .measures_gradient_into(robot, objects, *phi, &mut self.values, &mut self.grads);
+                    self.ev.measures_gradient_into(
+                        robot,
+                        objects,
+                        *phi,
+                        &mut self.values,
+                        &mut self.grads,
+                    );
                     g.fill(0.0);
                     for (i, &w) in weights.iter().enumerate() {
                         if w != 0.0 {
@@ -138,18 +160,42 @@ impl ObjectiveFn for ObjectiveEval<'_> {
                     Ok(weights.iter().zip(&self.values).map(|(w, v)| w * v).sum())
                 }
             },
-            Objective::ObjectMeasure { i, k, moments, failure, phi } => {
+            Objective::ObjectMeasure {
+                i,
+                k,
+                moments,
+                failure,
+                phi,
+            } => {
                 let (i, k) = (*i, *k);
                 match grad {
                     None => {
                         self.ev.update_errors(robot, q, failure, 0)?;
-                        measure::object_measure(robot, &self.ev.kin, i, k, moments, self.ev.errors[i], *phi)
+                        measure::object_measure(
+                            robot,
+                            &self.ev.kin,
+                            i,
+                            k,
+                            moments,
+                            self.ev.errors[i],
+                            *phi,
+                        )
                     }
                     Some(g) => {
                         self.ev.update_error_jacobian(robot, q, failure, 0)?;
                         let e = self.ev.errors[i];
                         let derr = &self.ev.error_jacobian[i * n..(i + 1) * n];
-                        measure::object_measure_gradient(robot, &self.ev.kin, i, k, moments, e, derr, *phi, g)?;
+                        measure::object_measure_gradient(
+                            robot,
+                            &self.ev.kin,
+                            i,
+                            k,
+                            moments,
+                            e,
+                            derr,
+                            *phi,
+                            g,
+                        )?;
                         measure::object_measure(robot, &self.ev.kin, i, k, moments, e, *phi)
                     }
                 }

@@ -22,19 +22,35 @@ fn full_svd(j: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>)> {
     } else {
         j.clone()
     };
-    let svd = padded.try_svd(false, true, f64::EPSILON, 0).ok_or(FaultkinError::NotConverged {
-        iterations: 0,
-        residual: f64::NAN,
-    })?;
-    let vt = svd.v_t.ok_or_else(|| FaultkinError::invalid("SVD returned no V"))?;
-    let sigma: Vec<f64> = (0..n).map(|k| if k < svd.singular_values.len() { svd.singular_values[k] } else { 0.0 }).collect();
+    let svd = padded
+        .try_svd(false, true, f64::EPSILON, 0)
+        .ok_or(FaultkinError::NotConverged {
+            iterations: 0,
+            residual: f64::NAN,
+        })?;
+    let vt = svd
+        .v_t
+        .ok_or_else(|| FaultkinError::invalid("SVD returned no V"))?;
+    let sigma: Vec<f64> = (0..n)
+        .map(|k| {
+            if k < svd.singular_values.len() {
+                svd.singular_values[k]
+            } else {
+                0.0
+            }
+        })
+        .collect();
     Ok((sigma, vt.transpose()))
 }
 
 fn check_matrix(what: &str, j: &DMatrix<f64>) -> Result<()> {
     check_finite(what, j.as_slice())?;
     if j.nrows() == 0 || j.ncols() == 0 {
-        return Err(FaultkinError::dimension(what, "a non-empty (m, n) matrix", format!("({}, {})", j.nrows(), j.ncols())));
+        return Err(FaultkinError::dimension(
+            what,
+            "a non-empty (m, n) matrix",
+            format!("({}, {})", j.nrows(), j.ncols()),
+        ));
     }
     Ok(())
 }
@@ -67,7 +83,10 @@ pub struct Damping {
 
 impl Default for Damping {
     fn default() -> Self {
-        Self { epsilon: 1e-3, lambda_max: 1e-2 }
+        Self {
+            epsilon: 1e-3,
+            lambda_max: 1e-2,
+        }
     }
 }
 
@@ -114,10 +133,13 @@ pub fn gradient_projection(
         jf.column_mut(f).fill(0.0);
         g[f] = 0.0;
     }
-    let svd = jf.clone().try_svd(true, true, f64::EPSILON, 0).ok_or(FaultkinError::NotConverged {
-        iterations: 0,
-        residual: f64::NAN,
-    })?;
+    let svd =
+        jf.clone()
+            .try_svd(true, true, f64::EPSILON, 0)
+            .ok_or(FaultkinError::NotConverged {
+                iterations: 0,
+                residual: f64::NAN,
+            })?;
     let (u, vt) = match (svd.u, svd.v_t) {
         (Some(u), Some(vt)) => (u, vt),
         _ => return Err(FaultkinError::invalid("SVD returned no U or V")),
@@ -149,7 +171,9 @@ impl Sense {
         match name {
             "min" | "minimize" | "minimise" => Ok(Sense::Min),
             "max" | "maximize" | "maximise" => Ok(Sense::Max),
-            other => Err(FaultkinError::invalid(format!("sense must be \"min\" or \"max\", got {other:?}"))),
+            other => Err(FaultkinError::invalid(format!(
+                "sense must be \"min\" or \"max\", got {other:?}"
+            ))),
         }
     }
 
@@ -324,7 +348,13 @@ impl<'a> Manifold<'a> {
 
     /// `d = −(1 − J⁺J) g` over the joints not `frozen` (their entries of d are zero), at the
     /// configuration of the last [`Manifold::residual`] or [`Manifold::correct`] call.
-    pub fn projected(&mut self, q: &[f64], g: &[f64], frozen: &[bool], d: &mut [f64]) -> Result<()> {
+    pub fn projected(
+        &mut self,
+        q: &[f64],
+        g: &[f64],
+        frozen: &[bool],
+        d: &mut [f64],
+    ) -> Result<()> {
         let n = self.robot.n();
         self.kin.update_unchecked(self.robot, q);
         self.task.jacobian(self.robot, &self.kin, &mut self.j);
@@ -438,11 +468,19 @@ pub fn optimize_posture(
                 break;
             }
         }
-        let gnorm = (0..n).filter(|&k| !failed[k]).map(|k| g[k] * g[k]).sum::<f64>().sqrt();
+        let gnorm = (0..n)
+            .filter(|&k| !failed[k])
+            .map(|k| g[k] * g[k])
+            .sum::<f64>()
+            .sqrt();
         let dnorm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
         g_ref = g_ref.max(gnorm);
         if g_ref == 0.0 || dnorm <= opts.gtol * g_ref {
-            reason = if active == failed { PostureReason::Stationary } else { PostureReason::Limit };
+            reason = if active == failed {
+                PostureReason::Stationary
+            } else {
+                PostureReason::Limit
+            };
             iterations = it;
             break;
         }
@@ -512,7 +550,11 @@ pub fn optimize_posture(
     }
     // Final report over the joints free at the end.
     man.projected(&q, &g, &active, &mut d)?;
-    let gnorm = (0..n).filter(|&k| !failed[k]).map(|k| g[k] * g[k]).sum::<f64>().sqrt();
+    let gnorm = (0..n)
+        .filter(|&k| !failed[k])
+        .map(|k| g[k] * g[k])
+        .sum::<f64>()
+        .sqrt();
     let dnorm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
     let residual = man.residual(&q);
     let gnorm = gnorm.max(g_ref);

@@ -94,7 +94,10 @@ fn periodic(robot: &Robot, qlim: bool) -> Vec<bool> {
     robot
         .joints
         .iter()
-        .map(|j| j.kind == JointType::Revolute && (!qlim || !(j.limits[0].is_finite() || j.limits[1].is_finite())))
+        .map(|j| {
+            j.kind == JointType::Revolute
+                && (!qlim || !(j.limits[0].is_finite() || j.limits[1].is_finite()))
+        })
         .collect()
 }
 
@@ -119,8 +122,16 @@ fn segment_distance(a: &[f64], b: &[f64], p: &[f64], per: &[bool]) -> f64 {
     diff(a, b, per, &mut ab);
     diff(a, p, per, &mut ap);
     let aa: f64 = ab.iter().map(|v| v * v).sum();
-    let s = if aa > 0.0 { (ab.iter().zip(&ap).map(|(x, y)| x * y).sum::<f64>() / aa).clamp(0.0, 1.0) } else { 0.0 };
-    ab.iter().zip(&ap).map(|(x, y)| (y - s * x).powi(2)).sum::<f64>().sqrt()
+    let s = if aa > 0.0 {
+        (ab.iter().zip(&ap).map(|(x, y)| x * y).sum::<f64>() / aa).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ab.iter()
+        .zip(&ap)
+        .map(|(x, y)| (y - s * x).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn distance(a: &[f64], b: &[f64], per: &[bool]) -> f64 {
@@ -136,7 +147,9 @@ pub fn branch_distance(branch: &Branch, n: usize, p: &[f64], per: &[bool]) -> f6
         return f64::INFINITY;
     }
     if branch.rows == 1 || !branch.ordered {
-        return (0..branch.rows).map(|r| distance(pts(r), p, per)).fold(f64::INFINITY, f64::min);
+        return (0..branch.rows)
+            .map(|r| distance(pts(r), p, per))
+            .fold(f64::INFINITY, f64::min);
     }
     let mut best = f64::INFINITY;
     for r in 0..branch.rows - 1 {
@@ -162,7 +175,9 @@ impl Tracer<'_> {
     fn tangent(&mut self, q: &[f64], prev: Option<&[f64]>) -> Result<Vec<f64>> {
         let n = self.n;
         self.man.kin.update_unchecked(self.man.robot, q);
-        self.man.kin.jacob0_into(self.man.robot, self.man.j.as_mut_slice());
+        self.man
+            .kin
+            .jacob0_into(self.man.robot, self.man.j.as_mut_slice());
         // [J_task; 0] padded to n × n: its smallest right singular vector spans the null space.
         let mut a = DMatrix::zeros(n, n);
         for (r, &row) in self.rows.iter().enumerate() {
@@ -170,11 +185,15 @@ impl Tracer<'_> {
                 a[(r, c)] = self.man.j[(row, c)];
             }
         }
-        let svd = a.try_svd(false, true, f64::EPSILON, 0).ok_or(FaultkinError::NotConverged {
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
-        let vt = svd.v_t.ok_or_else(|| FaultkinError::invalid("SVD returned no V"))?;
+        let svd = a
+            .try_svd(false, true, f64::EPSILON, 0)
+            .ok_or(FaultkinError::NotConverged {
+                iterations: 0,
+                residual: f64::NAN,
+            })?;
+        let vt = svd
+            .v_t
+            .ok_or_else(|| FaultkinError::invalid("SVD returned no V"))?;
         let kmin = (0..n)
             .min_by(|&x, &y| svd.singular_values[x].total_cmp(&svd.singular_values[y]))
             .unwrap_or(0);
@@ -197,7 +216,9 @@ impl Tracer<'_> {
             if e.norm() <= 1e-12 {
                 return true;
             }
-            self.man.kin.jacob0_into(self.man.robot, self.man.j.as_mut_slice());
+            self.man
+                .kin
+                .jacob0_into(self.man.robot, self.man.j.as_mut_slice());
             let mut a = DMatrix::zeros(n, n);
             let mut b = DVector::zeros(n);
             for (r, &row) in self.rows.iter().enumerate() {
@@ -209,7 +230,9 @@ impl Tracer<'_> {
             for c in 0..n {
                 a[(m, c)] = t[c];
             }
-            let Some(dx) = a.lu().solve(&b) else { return false };
+            let Some(dx) = a.lu().solve(&b) else {
+                return false;
+            };
             if !dx.iter().all(|v| v.is_finite()) || dx.norm() > 4.0 * self.step {
                 return false;
             }
@@ -228,8 +251,18 @@ impl Tracer<'_> {
         let mut first: Option<(f64, usize)> = None;
         for k in 0..n {
             let [lo, hi] = robot.joints[k].limits;
-            let lim = if y[k] > hi { hi } else if y[k] < lo { lo } else { continue };
-            let s = if y[k] != q[k] { (lim - q[k]) / (y[k] - q[k]) } else { 0.0 };
+            let lim = if y[k] > hi {
+                hi
+            } else if y[k] < lo {
+                lo
+            } else {
+                continue;
+            };
+            let s = if y[k] != q[k] {
+                (lim - q[k]) / (y[k] - q[k])
+            } else {
+                0.0
+            };
             if first.map_or(true, |(s0, _)| s < s0) {
                 first = Some((s, k));
             }
@@ -240,7 +273,9 @@ impl Tracer<'_> {
         z[k] = if y[k] > hi { hi } else { lo };
         let mut frozen = vec![false; n];
         frozen[k] = true;
-        if self.man.correct(&mut z, &mut frozen, 1e-12) && distance(&z, q, &self.per) <= 4.0 * self.step {
+        if self.man.correct(&mut z, &mut frozen, 1e-12)
+            && distance(&z, q, &self.per) <= 4.0 * self.step
+        {
             Some((z, k))
         } else {
             None
@@ -281,7 +316,8 @@ impl Tracer<'_> {
             }
             if self.man.qlim {
                 let robot = self.man.robot;
-                let outside = (0..n).any(|k| y[k] < robot.joints[k].limits[0] || y[k] > robot.joints[k].limits[1]);
+                let outside = (0..n)
+                    .any(|k| y[k] < robot.joints[k].limits[0] || y[k] > robot.joints[k].limits[1]);
                 if outside {
                     match self.limit_end(&q, &y) {
                         Some((z, k)) => {
@@ -298,7 +334,13 @@ impl Tracer<'_> {
                     }
                 }
             }
-            if count >= 3 && segment_distance(&q, &y, start, &self.per) < 0.5 * self.step {
+            if count >= 3 && segment_distance(&q, &y, start, &self.per) < 0.25 * self.step {
+                // y is kept when the start lies beyond it (the loop's last step ends short of it)
+                if distance(&y, start, &self.per) < 0.25 * self.step
+                    && distance(&q, start, &self.per) > distance(&q, &y, &self.per)
+                {
+                    pts.extend_from_slice(&y);
+                }
                 return Ok((pts, BranchEnd::Closed));
             }
             pts.extend_from_slice(&y);
@@ -317,7 +359,13 @@ impl Tracer<'_> {
             let mut q = seed.to_vec();
             q.extend_from_slice(&fwd);
             let rows = q.len() / n;
-            return Ok(Branch { q, rows, closed: true, ordered: true, ends: [BranchEnd::Closed; 2] });
+            return Ok(Branch {
+                q,
+                rows,
+                closed: true,
+                ordered: true,
+                ends: [BranchEnd::Closed; 2],
+            });
         }
         let (bwd, end_b) = self.walk(seed, -1.0)?;
         let mut q = Vec::with_capacity(fwd.len() + bwd.len() + n);
@@ -327,15 +375,28 @@ impl Tracer<'_> {
         q.extend_from_slice(seed);
         q.extend_from_slice(&fwd);
         let rows = q.len() / n;
-        Ok(Branch { q, rows, closed: false, ordered: true, ends: [end_b, end_f] })
+        Ok(Branch {
+            q,
+            rows,
+            closed: false,
+            ordered: true,
+            ends: [end_b, end_f],
+        })
     }
 }
 
 /// The self-motion manifold of `target`: its branches through every component the seeds reach.
-pub fn self_motion(robot: &Robot, target: &IsometryMatrix3<f64>, opts: &SelfMotionOptions) -> Result<Vec<Branch>> {
+pub fn self_motion(
+    robot: &Robot,
+    target: &IsometryMatrix3<f64>,
+    opts: &SelfMotionOptions,
+) -> Result<Vec<Branch>> {
     let n = robot.n();
     if !(opts.step.is_finite() && opts.step > 0.0) {
-        return Err(FaultkinError::invalid(format!("step must be positive and finite, got {}", opts.step)));
+        return Err(FaultkinError::invalid(format!(
+            "step must be positive and finite, got {}",
+            opts.step
+        )));
     }
     check_finite("T", target.translation.vector.as_slice())?;
     let starts = match &opts.seeds {
@@ -352,7 +413,11 @@ pub fn self_motion(robot: &Robot, target: &IsometryMatrix3<f64>, opts: &SelfMoti
         }
         Seeds::Given(s) => {
             if s.is_empty() || s.len() % n != 0 {
-                return Err(FaultkinError::dimension("seeds", format!("(N, {n}) values"), format!("{} values", s.len())));
+                return Err(FaultkinError::dimension(
+                    "seeds",
+                    format!("(N, {n}) values"),
+                    format!("{} values", s.len()),
+                ));
             }
             check_finite("seeds", s)?;
             s.clone()
@@ -378,14 +443,21 @@ pub fn self_motion(robot: &Robot, target: &IsometryMatrix3<f64>, opts: &SelfMoti
         // Sampled manifold: the distinct solutions.
         let mut pts: Vec<f64> = Vec::new();
         for s in sols.iter().filter(|s| s.success) {
-            let dup = (0..pts.len() / n).any(|r| distance(&pts[r * n..(r + 1) * n], &s.q, &per) < 1e-6);
+            let dup =
+                (0..pts.len() / n).any(|r| distance(&pts[r * n..(r + 1) * n], &s.q, &per) < 1e-6);
             if !dup {
                 pts.extend_from_slice(&s.q);
             }
         }
         if !pts.is_empty() {
             let rows = pts.len() / n;
-            branches.push(Branch { q: pts, rows, closed: false, ordered: false, ends: [BranchEnd::Sample; 2] });
+            branches.push(Branch {
+                q: pts,
+                rows,
+                closed: false,
+                ordered: false,
+                ends: [BranchEnd::Sample; 2],
+            });
         }
         return Ok(branches);
     }
@@ -397,17 +469,60 @@ pub fn self_motion(robot: &Robot, target: &IsometryMatrix3<f64>, opts: &SelfMoti
         step: opts.step,
         max_points: opts.max_points.max(1),
     };
+    let covered = |branches: &[Branch], q: &[f64]| {
+        branches
+            .iter()
+            .any(|b| branch_distance(b, n, q, &per) < 0.5 * opts.step)
+    };
     for s in sols.iter().filter(|s| s.success) {
-        if branches.iter().any(|b| branch_distance(b, n, &s.q, &per) < 0.5 * opts.step) {
-            continue;
+        if !covered(&branches, &s.q) {
+            branches.push(tracer.branch(&s.q)?);
         }
-        branches.push(tracer.branch(&s.q)?);
+    }
+    // A revolute joint whose range exceeds a turn holds q and q ± 2π alike: the shifted copy of
+    // a branch point that fits the limits is on the manifold too, and seeds a branch the random
+    // seeds may have missed (the same physical postures, distinct joint values).
+    let shifts: Vec<(usize, f64)> = robot
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(k, j)| j.kind == JointType::Revolute && !per[*k] && opts.qlim)
+        .flat_map(|(k, j)| {
+            let turns = ((j.limits[1] - j.limits[0]) / std::f64::consts::TAU).floor() as i64;
+            (1..=turns.min(3)).flat_map(move |t| [(k, t as f64), (k, -(t as f64))])
+        })
+        .map(|(k, t)| (k, t * std::f64::consts::TAU))
+        .collect();
+    let mut i = 0;
+    while i < branches.len() && branches.len() < MAX_BRANCHES {
+        let b = branches[i].clone();
+        let stride = (b.rows / 16).max(1);
+        for &(k, shift) in &shifts {
+            for r in (0..b.rows).step_by(stride) {
+                let mut p = b.q[r * n..(r + 1) * n].to_vec();
+                p[k] += shift;
+                let [lo, hi] = robot.joints[k].limits;
+                if p[k] < lo || p[k] > hi || covered(&branches, &p) {
+                    continue;
+                }
+                branches.push(tracer.branch(&p)?);
+            }
+        }
+        i += 1;
     }
     Ok(branches)
 }
 
+/// Most branches [`self_motion`] traces (a guard against pathological inputs).
+const MAX_BRANCHES: usize = 4096;
+
 /// Task error of `q` for `target` (for checks).
-pub fn pose_error(robot: &Robot, task: Task, target: &IsometryMatrix3<f64>, q: &[f64]) -> Result<f64> {
+pub fn pose_error(
+    robot: &Robot,
+    task: Task,
+    target: &IsometryMatrix3<f64>,
+    q: &[f64],
+) -> Result<f64> {
     let kin = Kinematics::new(robot, q)?;
     Ok(task.error(target, &kin.tip).norm())
 }
@@ -422,13 +537,21 @@ mod tests {
         let robot = models::planar(&[1.0, 0.8, 0.6]).expect("model");
         let kin = Kinematics::new(&robot, &[0.3, 0.9, -0.7]).expect("kin");
         let task = Task::from_rows(&[0, 1]).expect("task");
-        let opts = SelfMotionOptions { task, qlim: false, seeds: Seeds::Random(16), ..Default::default() };
+        let opts = SelfMotionOptions {
+            task,
+            qlim: false,
+            seeds: Seeds::Random(16),
+            ..Default::default()
+        };
         let branches = self_motion(&robot, &kin.tip, &opts).expect("self motion");
         assert!(!branches.is_empty());
         for b in &branches {
             assert!(b.closed, "{:?}", b.ends);
             for r in 0..b.rows {
-                assert!(pose_error(&robot, task, &kin.tip, &b.q[r * 3..r * 3 + 3]).expect("err") <= 1e-12);
+                assert!(
+                    pose_error(&robot, task, &kin.tip, &b.q[r * 3..r * 3 + 3]).expect("err")
+                        <= 1e-12
+                );
             }
         }
     }
