@@ -94,17 +94,18 @@ pub fn rotation_error(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
     let sin = w.norm();
     let cos = (m.trace() - 1.0) * 0.5;
     let angle = sin.atan2(cos);
-    if sin < 1e-12 {
-        if cos > 0.0 {
-            return w; // θ ≈ sin θ
-        }
-        // θ ≈ π: the axis is the dominant column of R + 1
-        let sym = m + nalgebra::Matrix3::identity();
-        let k = (0..3).max_by(|&a, &b| sym[(a, a)].total_cmp(&sym[(b, b)])).unwrap_or(0);
-        let axis = sym.column(k).normalize();
-        return axis * angle;
+    if cos > 0.0 || sin > 0.5 {
+        return if sin < 1e-300 { w } else { w * (angle / sin) };
     }
-    w * (angle / sin)
+    // Near π the antisymmetric part vanishes: the axis comes from the symmetric part,
+    // a aᵀ = (R + Rᵀ − 2 cos θ · 1) / (2 (1 − cos θ)), its sign from the antisymmetric part.
+    let aat = (m + m.transpose() - nalgebra::Matrix3::identity() * (2.0 * cos)) / (2.0 * (1.0 - cos));
+    let k = (0..3).max_by(|&a, &b| aat[(a, a)].total_cmp(&aat[(b, b)])).unwrap_or(0);
+    let mut axis: Vector3<f64> = aat.column(k) / aat[(k, k)].max(1e-300).sqrt();
+    if axis.dot(&w) < 0.0 {
+        axis = -axis;
+    }
+    axis.normalize() * angle
 }
 
 /// Linear interpolation of poses: positions linearly, rotations along the geodesic.
@@ -817,4 +818,37 @@ fn bracket(robot: &Robot, sheet: &PreimageSheet, n_beta: usize, i: usize, b: usi
 /// A target pose from a position (identity orientation).
 pub fn position_target(p: Vector3<f64>) -> IsometryMatrix3<f64> {
     IsometryMatrix3::from_parts(Translation3::from(p), nalgebra::Rotation3::identity())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Rotation3, Unit};
+
+    #[test]
+    fn solve_in_place_matches_a_known_system() {
+        // a = [[2, 1, 0], [1, 3, 1], [0, 1, 4]], x = [1, -2, 3]
+        let mut a = vec![2.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 4.0];
+        let mut b = vec![0.0, -2.0, 10.0];
+        let det = solve_in_place(&mut a, 3, &mut b).expect("regular");
+        assert!((det - 18.0).abs() < 1e-12);
+        for (x, want) in b.iter().zip([1.0, -2.0, 3.0]) {
+            assert!((x - want).abs() < 1e-12);
+        }
+        let mut singular = vec![1.0, 2.0, 2.0, 4.0];
+        let mut rhs = vec![1.0, 1.0];
+        assert!(solve_in_place(&mut singular, 2, &mut rhs).is_none());
+    }
+
+    #[test]
+    fn rotation_error_is_accurate_for_small_and_large_angles() {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        for angle in [1e-12, 1e-9, 1e-6, 0.3, 2.0, std::f64::consts::PI - 1e-9] {
+            let r = Rotation3::from_axis_angle(&axis, angle);
+            let v = rotation_error(&r);
+            let want = axis.into_inner() * angle;
+            assert!((v - want).norm() <= 1e-9 * angle.max(1e-3), "angle {angle}: {v:?} vs {want:?}");
+        }
+        assert_eq!(rotation_error(&Rotation3::from_matrix_unchecked(Matrix3::identity())), Vector3::zeros());
+    }
 }
