@@ -11,6 +11,7 @@ papers' joint i+1, link ``k`` the papers' link (frame) k+1.
 """
 
 from . import errors, models
+from . import reliability
 from ._core import (
     Calibration,
     FreeSwinging,
@@ -33,6 +34,8 @@ from .redundancy import PostureResult, gradient_projection, nullspace, optimize_
 from .robotfile import load, to_toml
 from .self_motion import Branch, Extremes, SelfMotion, extremes, self_motion
 from .urdf import load_urdf
+from .tolerance import LocalFaultTolerance, RODs, local_fault_tolerance, rods
+from .workspace import FTWS, ftws, planar_ftws
 
 __all__ = [
     "Branch",
@@ -56,6 +59,14 @@ __all__ = [
     "Moments",
     "Robot",
     "__version__",
+    "FTWS",
+    "LocalFaultTolerance",
+    "RODs",
+    "ftws",
+    "local_fault_tolerance",
+    "planar_ftws",
+    "reliability",
+    "rods",
     "errors",
     "load",
     "load_urdf",

@@ -435,16 +435,27 @@ fn build_profile(robot: &Robot, free: &[usize], level: usize, q: &[f64], delta: 
     Profile::from_full(&grid, e_in, dilation)
 }
 
-/// One failure set and its sampled RODs, sweep method.
+/// One failure set and its sampled RODs, sweep method. A ROD is one choice of prefix, middle
+/// and tail sample; the profile depends only on the tail, so it is built once per tail sample.
 struct SweepFamily {
     free: Vec<usize>,
-    /// World-to-(first free joint frame) transforms, one per sample of the joints before it.
+    /// World-to-(first free joint frame) transforms, one per sample of the failed joints before
+    /// the first free joint.
     prefix_inv: Vec<IsometryMatrix3<f64>>,
-    /// Per sample of the frozen joints after the first free one: the profile about the second
-    /// free axis (or the first when only one joint is free) and the inverse of the placement
-    /// from the first free joint (after its motion) to the second free joint's frame.
-    rests: Vec<(Profile, IsometryMatrix3<f64>)>,
+    /// Inverses of the placement from the first free joint (after its motion) to the second free
+    /// joint's frame, one per sample of the failed joints between them (identity when only one
+    /// joint is free).
+    mid_inv: Vec<IsometryMatrix3<f64>>,
+    /// Profiles about the second free axis (the first when only one joint is free), one per
+    /// sample of the failed joints after the second free joint.
+    profiles: Vec<Profile>,
     tolerance: f64,
+}
+
+impl SweepFamily {
+    fn rods(&self) -> usize {
+        self.prefix_inv.len() * self.mid_inv.len() * self.profiles.len()
+    }
 }
 
 fn sweep_families(robot: &Robot, opts: &FtwsOptions) -> Result<Vec<SweepFamily>> {
@@ -462,11 +473,11 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions) -> Result<Vec<SweepFamily>>
             }
         }
         let f1 = free[0];
-        let prefix: Vec<usize> = set.iter().copied().filter(|&j| j < f1).collect();
-        let rest: Vec<usize> = set.iter().copied().filter(|&j| j > f1).collect();
+        // With one free joint the "second free joint" is past the tip: everything after f1 is tail.
+        let f2 = free.get(1).copied().unwrap_or(f1);
         let mut frozen_term = 0.0;
-        let mut samples_pre = Vec::new();
-        let mut samples_rest = Vec::new();
+        let (mut pre, mut mid, mut tail) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut s_pre, mut s_mid, mut s_tail) = (Vec::new(), Vec::new(), Vec::new());
         for &j in &set {
             let (vals, half_gap) = frozen_samples(robot, j, opts.frozen_step, opts.qlim)?;
             let lever = if robot.joints[j].kind == JointType::Revolute {
@@ -476,34 +487,41 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions) -> Result<Vec<SweepFamily>>
             };
             frozen_term += lever * half_gap;
             if j < f1 {
-                samples_pre.push(vals);
+                pre.push(j);
+                s_pre.push(vals);
+            } else if j < f2 {
+                mid.push(j);
+                s_mid.push(vals);
             } else {
-                samples_rest.push(vals);
+                tail.push(j);
+                s_tail.push(vals);
             }
         }
-        let prefix_inv: Vec<IsometryMatrix3<f64>> = combos(n, &prefix, &samples_pre)
+        let prefix_inv: Vec<IsometryMatrix3<f64>> = combos(n, &pre, &s_pre)
             .iter()
             .map(|q| joint_frame(robot, f1, q).inverse())
             .collect();
-        let level = if free.len() >= 2 { 1 } else { 0 };
-        let rest_q = combos(n, &rest, &samples_rest);
-        let rests: Vec<(Profile, IsometryMatrix3<f64>)> = rest_q
-            .par_iter()
+        let mid_inv: Vec<IsometryMatrix3<f64>> = combos(n, &mid, &s_mid)
+            .iter()
             .map(|q| {
-                let p = build_profile(robot, &free, level, q, delta);
-                let g = if free.len() >= 2 {
-                    between(robot, f1, free[1], q).inverse()
+                if free.len() >= 2 {
+                    between(robot, f1, f2, q).inverse()
                 } else {
                     IsometryMatrix3::identity()
-                };
-                (p, g)
+                }
             })
             .collect();
-        let e_in = rests.iter().map(|r| r.0.e_in).fold(0.0, f64::max);
+        let level = if free.len() >= 2 { 1 } else { 0 };
+        let profiles: Vec<Profile> = combos(n, &tail, &s_tail)
+            .par_iter()
+            .map(|q| build_profile(robot, &free, level, q, delta))
+            .collect();
+        let e_in = profiles.iter().map(|p| p.e_in).fold(0.0, f64::max);
         fams.push(SweepFamily {
             free,
             prefix_inv,
-            rests,
+            mid_inv,
+            profiles,
             tolerance: e_in + delta * SQRT_HALF + frozen_term,
         });
     }
@@ -777,40 +795,39 @@ pub fn ftws_points(
     match opts.method {
         Method::Sweep => {
             let fams = sweep_families(robot, opts)?;
-            let rods = fams
-                .iter()
-                .map(|f| f.prefix_inv.len() * f.rests.len())
-                .sum();
+            let rods = fams.iter().map(SweepFamily::rods).sum();
             let tolerance = fams.iter().map(|f| f.tolerance).fold(0.0, f64::max);
             let delta = opts.profile_step;
             let status: Vec<i8> = points
                 .par_chunks(3 * chunk)
                 .flat_map_iter(|pts| {
-                    let out: Vec<i8> = pts
-                        .chunks(3)
-                        .map(|c| {
-                            let p = Point3::new(c[0], c[1], c[2]);
-                            if (p.coords - base).norm() > reach + delta {
-                                return OUTSIDE;
-                            }
-                            let mut worst = INSIDE;
-                            for fam in &fams {
-                                let mut warm = 0.0;
-                                for (prof, ginv) in &fam.rests {
-                                    for pre in &fam.prefix_inv {
-                                        match sweep_query(
-                                            robot, fam, pre, prof, ginv, &p, delta, &mut warm,
-                                        ) {
-                                            OUTSIDE => return OUTSIDE,
-                                            UNCERTAIN => worst = UNCERTAIN,
-                                            _ => {}
+                    let out: Vec<i8> =
+                        pts.chunks(3)
+                            .map(|c| {
+                                let p = Point3::new(c[0], c[1], c[2]);
+                                if (p.coords - base).norm() > reach + delta {
+                                    return OUTSIDE;
+                                }
+                                let mut worst = INSIDE;
+                                for fam in &fams {
+                                    let mut warm = 0.0;
+                                    for prof in &fam.profiles {
+                                        for (ginv, pre) in fam.mid_inv.iter().flat_map(|g| {
+                                            fam.prefix_inv.iter().map(move |p| (g, p))
+                                        }) {
+                                            match sweep_query(
+                                                robot, fam, pre, prof, ginv, &p, delta, &mut warm,
+                                            ) {
+                                                OUTSIDE => return OUTSIDE,
+                                                UNCERTAIN => worst = UNCERTAIN,
+                                                _ => {}
+                                            }
                                         }
                                     }
                                 }
-                            }
-                            worst
-                        })
-                        .collect();
+                                worst
+                            })
+                            .collect();
                     let d = done.fetch_add(out.len(), Ordering::Relaxed) + out.len();
                     progress(d, total);
                     out
@@ -916,8 +933,8 @@ pub fn profile_cells(robot: &Robot, opts: &FtwsOptions) -> Result<usize> {
     let fams = sweep_families(robot, opts)?;
     Ok(fams
         .iter()
-        .flat_map(|f| f.rests.iter())
-        .map(|r| r.0.marked.count())
+        .flat_map(|f| f.profiles.iter())
+        .map(|p| p.marked.count())
         .sum())
 }
 

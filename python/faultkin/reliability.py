@@ -1,0 +1,170 @@
+"""Reliability of fault-tolerant arms (PK section 2).
+
+A module (joint) reliability ``r`` is the probability that the module works throughout
+``[t0, t]``. A non-redundant arm is a *series* system (PK eqs. 1-2); an arm that needs ``m`` of
+its ``n`` joints is an *m-out-of-n* system (PK eq. 3). Functions accept numpy arrays of module
+reliabilities where noted and return arrays of the same shape.
+
+    >>> from faultkin import reliability as rel
+    >>> rel.crossover(8, 7, 6)          # PK eq. 5: R_mod = 1/7
+    0.142857...
+    >>> rel.unreliability_coefficients(8, 7)[:4]   # PK eq. 6: 28 Q^2 - 112 Q^3 + ...
+    [0, 0, 28, -112]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import _core
+from .errors import InvalidArgumentError
+
+__all__ = [
+    "series",
+    "k_out_of_n",
+    "relative_reliability",
+    "crossover",
+    "unreliability_coefficients",
+    "unreliability",
+    "exponential",
+    "system_reliability",
+    "mttf",
+    "plot_fig1",
+]
+
+
+def _map(fn, r, *args):
+    arr = np.asarray(r, dtype=float)
+    out = np.asarray(fn(arr.ravel().tolist(), *args), dtype=float)
+    return float(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
+
+
+def series(r, n: int | None = None):
+    """Reliability of a series system (PK eq. 1): the product of the module reliabilities ``r``
+    (a sequence). With ``n`` given, ``r`` is one module reliability (scalar or array) shared by
+    ``n`` modules: ``r**n`` (PK eq. 2)."""
+    if n is not None:
+        return _map(_core._rel_k_out_of_n_equal, r, int(n), int(n))
+    return _core._rel_series([float(x) for x in np.asarray(r, dtype=float).ravel()])
+
+
+def k_out_of_n(r, n: int, m: int, equal: bool | None = None):
+    """Probability that at least ``m`` of ``n`` modules work.
+
+    * ``r`` a scalar: one module reliability shared by all ``n`` modules (PK eq. 3,
+      ``sum_{i=0}^{n-m} C(n,i) r^(n-i) (1-r)^i``);
+    * ``r`` a sequence of ``n`` values: unequal module reliabilities (exact, by dynamic
+      programming over the modules); an (N, n) array gives one system per row;
+    * ``equal=True``: ``r`` is an array of shared module reliabilities, evaluated elementwise
+      (for curves such as PK Fig. 1a)."""
+    arr = np.asarray(r, dtype=float)
+    n, m = int(n), int(m)
+    if equal or arr.ndim == 0:
+        return _map(_core._rel_k_out_of_n_equal, arr, n, m)
+    if arr.shape[-1] == n and arr.ndim in (1, 2):
+        out = np.asarray(_core._rel_k_out_of_n(arr.ravel().tolist(), n, m))
+        return float(out[0]) if arr.ndim == 1 else out
+    raise InvalidArgumentError(
+        f"r must be one module reliability or a sequence of n = {n} of them, got shape {arr.shape}"
+    )
+
+
+def relative_reliability(r, n: int = 8, m: int = 7, n_base: int = 6):
+    """Relative reliability ``R_ft / R_base`` of an m-out-of-n design against a series system of
+    ``n_base`` modules of the same reliability ``r`` (PK eq. 5 for the defaults:
+    ``r (8 - 7 r)``). Undefined (error) at r = 0."""
+    return _map(_core._rel_relative, r, int(n), int(m), int(n_base))
+
+
+def crossover(n: int = 8, m: int = 7, n_base: int = 6) -> float | None:
+    """Module reliability in (0, 1) below which the m-out-of-n design is *less* reliable than the
+    series system of ``n_base`` modules (PK: 1/7 for 8, 7, 6); None when there is none."""
+    return _core._rel_crossover(int(n), int(m), int(n_base))
+
+
+def unreliability_coefficients(n: int, m: int) -> list[int]:
+    """Exact integer coefficients ``c_p``, p = 0..n, of the system unreliability
+    ``Q_s = sum_p c_p Q_mod^p`` of an m-out-of-n system (PK eqs. 6-7: ``[0, 0, 28, -112, ...]``
+    for 8, 7 and ``[0, 6, -15, ...]`` for 6, 6). The first non-zero power is ``n - m + 1``."""
+    return [int(c) for c in _core._rel_unreliability_coefficients(int(n), int(m))]
+
+
+def unreliability(q, n: int, m: int, order: int | None = None):
+    """System unreliability ``Q_s`` for module unreliability ``q`` from the expansion of
+    :func:`unreliability_coefficients`, truncated after the power ``order`` (all terms, which is
+    exact, when None; ``order = n - m + 2`` reproduces the two-term approximations of PK eqs.
+    6-7)."""
+    coeffs = unreliability_coefficients(n, m)
+    if order is not None:
+        coeffs = coeffs[: int(order) + 1]
+    q = np.asarray(q, dtype=float)
+    out = sum(c * q**p for p, c in enumerate(coeffs))
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def exponential(rate, t):
+    """Module reliability ``R(t) = exp(-rate t)`` for a constant failure rate (1/s or 1/h, with
+    ``t`` in the same unit)."""
+    rate = np.asarray(rate, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if np.any(~np.isfinite(rate)) or np.any(rate < 0):
+        raise InvalidArgumentError("rate must be finite and non-negative")
+    if np.any(~np.isfinite(t)) or np.any(t < 0):
+        raise InvalidArgumentError("t must be finite and non-negative")
+    out = np.exp(-rate * t)
+    return float(out) if out.ndim == 0 else out
+
+
+def system_reliability(rates: Sequence[float], m: int, t):
+    """Reliability at times ``t`` (scalar or array) of an m-out-of-n system whose n modules have
+    constant failure ``rates``."""
+    rs = [float(x) for x in rates]
+    return _map(lambda ts: _core._rel_system_at(rs, int(m), ts), t)
+
+
+def mttf(rates, m: int, n: int | None = None) -> float:
+    """Mean time to failure ``∫ R_s(t) dt`` of an m-out-of-n system. ``rates``: the n failure
+    rates, or one rate with ``n`` given (exact: ``sum_{i=m}^n 1/(i rate)``)."""
+    if n is not None:
+        rates = [float(rates)] * int(n)
+    return _core._rel_mttf([float(x) for x in np.atleast_1d(rates)], int(m))
+
+
+def plot_fig1(
+    path_a: str | None = None, path_b: str | None = None, n: int = 8, m: int = 7, n_base: int = 6
+):
+    """PK Figs. 1a (system reliabilities against module reliability) and 1b (their ratio, eq. 5),
+    written as PNG files when paths are given. Returns the two matplotlib figures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r = np.linspace(0.0, 1.0, 401)
+    fig_a, ax = plt.subplots(figsize=(5, 4))
+    ax.plot(r, k_out_of_n(r, n, m, equal=True), label=f"{n}-DOF fault tolerant ({m} of {n})")
+    ax.plot(r, series(r, n_base), "--", label=f"{n_base}-DOF non-fault-tolerant")
+    ax.set_xlabel("module reliability $R_{mod}$")
+    ax.set_ylabel("system reliability $R_s$")
+    ax.set_title("PK Fig. 1a")
+    ax.legend()
+    fig_a.tight_layout()
+    rr = r[1:]
+    fig_b, bx = plt.subplots(figsize=(5, 4))
+    bx.plot(rr, relative_reliability(rr, n, m, n_base))
+    bx.axhline(1.0, color="gray", lw=0.8)
+    c = crossover(n, m, n_base)
+    if c is not None:
+        bx.axvline(c, color="red", lw=0.8, ls=":", label=f"crossover {c:.4f}")
+        bx.legend()
+    bx.set_xlabel("module reliability $R_{mod}$")
+    bx.set_ylabel("$^fR_s / R_s$")
+    bx.set_title("PK Fig. 1b")
+    fig_b.tight_layout()
+    if path_a:
+        fig_a.savefig(path_a, dpi=110)
+    if path_b:
+        fig_b.savefig(path_b, dpi=110)
+    return fig_a, fig_b

@@ -1,0 +1,438 @@
+"""Fault-tolerant workspaces (PK section 3).
+
+A point belongs to the k-fault-tolerant workspace (FTWS) when every k-reduced order derivative
+(k joints failed) reaches it with its failed joints frozen at *every* value of their range
+(general purpose fault tolerance, PK 3). :func:`ftws` classifies the cells of a grid (a planar
+arm's plane, a cross-section, or a volume) in the Rust core, in parallel; :func:`planar_ftws` is
+the closed form for planar revolute chains without limits (generalising PK eqs. 8-12).
+
+Discretisation (documented, all adjustable):
+
+* ``frozen_step`` (rad, default 5 degrees): the frozen values of each failed joint are sampled
+  with this step over the full turn (or the joint's range with ``qlim=True``);
+* ``profile_step`` (m, default half the grid spacing): the cell size of the revolution profiles
+  of the sweep method.
+
+An *inside* cell centre is reached by every sampled ROD within ``profile``-level error, so by
+every ROD at every frozen value within ``FTWS.tolerance``; an *outside* one is certainly missed by
+a sampled ROD (sweep method); cells in between are *uncertain* (a thin band on the boundary).
+Both steps shrinking, the classification converges (tests check this).
+
+    >>> import faultkin
+    >>> arm = faultkin.models.planar([1.0] * 4)
+    >>> w = faultkin.ftws(arm, k=1, resolution=60)
+    >>> round(w.measure, 1)      # PK eq. 12: the disk of radius 2, area 4 pi
+    12.6
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .errors import InvalidArgumentError
+from .tolerance import task_rows
+
+__all__ = ["FTWS", "ftws", "planar_ftws", "orientation_samples"]
+
+_PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
+
+
+def planar_ftws(lengths, k: int = 1, intervals: bool = False):
+    """Closed-form k-FTWS of a planar revolute chain without joint limits (joint 1 at the origin).
+
+    Returns ``(r_min, r_max)``: the FTWS is the annulus ``r_min <= |p| <= r_max`` (a circle when
+    they are equal, PK eq. 11), or None when no point is fault tolerant. Some link lengths give a
+    union of several annuli; then the one of largest area is returned, and ``intervals=True``
+    returns all of them as a list of ``(r_lo, r_hi)``. PK eq. 12: ``planar_ftws([l]*(2k+2), k)``
+    is ``(0, 2l)``."""
+    iv = [
+        tuple(map(float, x))
+        for x in _core._planar_ftws_intervals([float(x) for x in lengths], int(k))
+    ]
+    if intervals:
+        return iv
+    if not iv:
+        return None
+    return max(iv, key=lambda x: (x[1] ** 2 - x[0] ** 2, x[1]))
+
+
+def orientation_samples(count: int, planar_normal=None) -> np.ndarray:
+    """``count`` deterministic rotations (count, 3, 3): about ``planar_normal`` evenly spaced
+    angles for a planar arm, else a Fibonacci sphere of approach (z) directions, each with a roll
+    about it stepped by the golden angle."""
+    count = int(count)
+    if count < 1:
+        raise InvalidArgumentError(f"orientations must be at least 1, got {count}")
+    out = np.empty((count, 3, 3))
+    if planar_normal is not None:
+        u = np.asarray(planar_normal, float) / np.linalg.norm(planar_normal)
+        for i in range(count):
+            a = 2 * np.pi * i / count
+            kx = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+            out[i] = np.eye(3) + np.sin(a) * kx + (1 - np.cos(a)) * kx @ kx
+        return out
+    golden = np.pi * (3 - np.sqrt(5))
+    for i in range(count):
+        zc = 1 - 2 * (i + 0.5) / count
+        r = np.sqrt(max(0.0, 1 - zc * zc))
+        z = np.array([r * np.cos(golden * i), r * np.sin(golden * i), zc])
+        h = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+        x = np.cross(h, z)
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+        roll = golden * i * 1.618
+        xr = np.cos(roll) * x + np.sin(roll) * y
+        yr = np.cross(z, xr)
+        out[i] = np.column_stack([xr, yr, z])
+    return out
+
+
+@dataclass
+class FTWS:
+    """A computed fault-tolerant workspace.
+
+    ``points`` (M, d): cell centres in the grid's coordinates (d = 2 for a plane, 3 for a volume;
+    ``world_points`` (M, 3) in the world frame); ``status`` (M,): 1 inside, 0 outside, -1
+    uncertain; ``inside`` / ``uncertain`` (M,) booleans; ``shape``: the grid's shape (points are
+    in C order over it); ``measure``: area (plane) or volume of the FTWS, counting uncertain cells
+    half; ``error``: an estimate of its error (half the uncertain cells plus half the cells on the
+    classified boundary); ``tolerance``: inside points are reached by every ROD at every frozen
+    value within this distance (m)."""
+
+    points: np.ndarray
+    world_points: np.ndarray
+    status: np.ndarray
+    shape: tuple[int, ...]
+    spacing: float
+    axes: tuple[str, ...]
+    measure: float | None
+    error: float | None
+    tolerance: float
+    rods: int
+    k: int
+    task: Any
+    method: str
+    settings: dict[str, Any] = field(default_factory=dict)
+    elapsed: float = 0.0
+    robot_name: str = ""
+
+    @property
+    def inside(self) -> np.ndarray:
+        return self.status == 1
+
+    @property
+    def uncertain(self) -> np.ndarray:
+        return self.status == -1
+
+    def grid(self) -> np.ndarray:
+        """The status as an array of ``shape``."""
+        return self.status.reshape(self.shape)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "robot": self.robot_name,
+            "k": self.k,
+            "task": self.task if isinstance(self.task, str) else list(self.task),
+            "method": self.method,
+            "axes": list(self.axes),
+            "shape": list(self.shape),
+            "spacing": self.spacing,
+            "measure": self.measure,
+            "error": self.error,
+            "tolerance": self.tolerance,
+            "rods": self.rods,
+            "inside": int(self.inside.sum()),
+            "uncertain": int(self.uncertain.sum()),
+            "cells": int(self.status.size),
+            "elapsed_s": self.elapsed,
+            "settings": self.settings,
+        }
+
+    def to_json(self, path: str | None = None, points: bool = False) -> str:
+        """JSON of :meth:`to_dict` (with the cell centres and status when ``points``); written to
+        ``path`` when given."""
+        d = self.to_dict()
+        if points:
+            d["points"] = self.points.tolist()
+            d["status"] = self.status.astype(int).tolist()
+        text = json.dumps(d, indent=2)
+        if path:
+            with open(path, "w") as f:
+                f.write(text)
+        return text
+
+    def plot(self, path: str | None = None, ax=None, title: str | None = None):
+        """Cross-sections as in PK Fig. 4: inside cells dark, uncertain grey. A plane is drawn
+        directly; a volume as its two middle sections (first-second and first-third axes).
+        Written to ``path`` (PNG) when given; returns the figure."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import ListedColormap
+
+        cmap = ListedColormap(["#ffffff", "#999999", "#1f3b73"])
+        code = np.where(self.status == 1, 2, np.where(self.status == -1, 1, 0))
+        if len(self.shape) == 2:
+            sections = [(code.reshape(self.shape), self.points.reshape(*self.shape, 2), self.axes)]
+        else:
+            g = code.reshape(self.shape)
+            p = self.points.reshape(*self.shape, 3)
+            mid1, mid2 = self.shape[1] // 2, self.shape[2] // 2
+            sections = [
+                (g[:, :, mid2], p[:, :, mid2][..., [0, 1]], (self.axes[0], self.axes[1])),
+                (g[:, mid1, :], p[:, mid1, :][..., [0, 2]], (self.axes[0], self.axes[2])),
+            ]
+        if ax is None:
+            fig, axs = plt.subplots(
+                1, len(sections), figsize=(5 * len(sections), 4.6), squeeze=False
+            )
+            axs = axs[0]
+        else:
+            fig, axs = ax.figure, [ax]
+        for a, (img, pts, names) in zip(axs, sections, strict=False):
+            h = self.spacing / 2
+            ext = [
+                pts[..., 0].min() - h,
+                pts[..., 0].max() + h,
+                pts[..., 1].min() - h,
+                pts[..., 1].max() + h,
+            ]
+            a.imshow(
+                img.T,
+                origin="lower",
+                extent=ext,
+                cmap=cmap,
+                vmin=0,
+                vmax=2,
+                interpolation="nearest",
+            )
+            a.set_xlabel(f"{names[0]} (m)")
+            a.set_ylabel(f"{names[1]} (m)")
+            a.set_aspect("equal")
+        axs[0].set_title(
+            title
+            or f"{self.k}-FTWS of {self.robot_name} "
+            f"({'area' if len(self.shape) == 2 else 'volume'} {self.measure:.3f})"
+        )
+        fig.tight_layout()
+        if path:
+            fig.savefig(path, dpi=110)
+        return fig
+
+
+class _Bar:
+    """A minimal text progress bar on stderr."""
+
+    def __init__(self, desc: str):
+        self.desc = desc
+        self.t0 = time.time()
+
+    def __call__(self, done: int, total: int) -> None:
+        frac = done / max(total, 1)
+        n = int(30 * frac)
+        el = time.time() - self.t0
+        eta = el / frac - el if frac > 0 else float("nan")
+        sys.stderr.write(
+            f"\r{self.desc} [{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}% "
+            f"{el:6.1f}s eta {eta:6.1f}s"
+        )
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _edge_cells(status: np.ndarray, shape: tuple[int, ...]) -> int:
+    g = status.reshape(shape)
+    decided = g.copy()
+    edge = np.zeros(shape, bool)
+    for axis in range(len(shape)):
+        a = np.swapaxes(decided, 0, axis)
+        e = np.swapaxes(edge, 0, axis)
+        diff = (a[1:] != a[:-1]) & (a[1:] != -1) & (a[:-1] != -1)
+        e[1:] |= diff
+        e[:-1] |= diff
+    return int(edge.sum())
+
+
+def ftws(
+    robot,
+    k: int = 1,
+    task="position",
+    region=None,
+    resolution: int = 100,
+    plane=None,
+    qlim: bool = False,
+    *,
+    spacing: float | None = None,
+    points=None,
+    frozen_step: float = math.radians(5.0),
+    profile_step: float | None = None,
+    method: str = "auto",
+    orientations=None,
+    ik_restarts: int = 8,
+    ik_tol: float = 1e-6,
+    seed: int = 0,
+    progress=None,
+) -> FTWS:
+    """The k-fault-tolerant workspace of ``robot`` on a grid (see the module docs).
+
+    * ``task``: ``"position"`` (points), ``"pose"`` (points reached in every sampled orientation:
+      the dextrous FTWS; IK method), or Jacobian rows.
+    * The grid: ``plane`` is None (a planar arm's own plane, else the volume), ``"xy"``, ``"xz"``,
+      ``"yz"`` or ``(name, offset)`` (the cross-section at that offset of the third axis);
+      ``region`` the bounds ``((lo, hi), ...)`` per grid axis (default: the reach ball about the
+      base); ``resolution`` the number of cells along the longest axis, or ``spacing`` the cell
+      size (m). ``points`` (M, 3) classifies given world points instead of a grid (no measure).
+    * ``qlim``: failed joints freeze within their limits and the others move within them.
+    * ``method``: ``"sweep"`` (nested revolution profiles: position tasks whose free joints are
+      revolute without limits; outside is certified), ``"ik"`` (damped least squares with
+      ``ik_restarts`` seeded restarts per point and ROD: limits, prismatic joints, orientations;
+      a failure to converge counts as outside), or ``"auto"``.
+    * ``orientations``: for ``task="pose"``, a count (deterministic samples, see
+      :func:`orientation_samples`) or an array (K, 3, 3) of rotations; default 8.
+    * ``progress``: None, True (a bar on stderr) or ``callable(done, total)``.
+    """
+    t0 = time.time()
+    k = int(k)
+    rows = task_rows(robot, task)
+    normal = _core._planar_normal(robot)
+    planar_z = normal is not None and abs(abs(normal[2]) - 1.0) < 1e-9
+    wants_orientation = any(r >= 3 for r in rows)
+    if method == "auto":
+        joints_ok = set(robot.joint_types) <= {"R"}
+        if qlim:
+            lo, hi = np.asarray(robot.qlim, float)  # (2, n): lower, upper
+            joints_ok = joints_ok and bool(
+                np.all(~np.isfinite(hi - lo) | (hi - lo >= 2 * np.pi - 1e-12))
+            )
+        method = "sweep" if joints_ok and not wants_orientation else "ik"
+    if method not in ("sweep", "ik"):
+        raise InvalidArgumentError(f'method must be "auto", "sweep" or "ik", got {method!r}')
+    sweep_rows = [0, 1, 2]
+    base = np.asarray(robot.base, float)[:3, 3]
+    reach = _core._reach_bound(robot, bool(qlim))
+    if not np.isfinite(reach):
+        raise InvalidArgumentError(
+            "the arm's reach is unbounded (a prismatic joint without limits): pass region"
+        )
+
+    if points is not None:
+        world = np.asarray(points, dtype=float)
+        if world.ndim != 2 or world.shape[1] != 3:
+            raise InvalidArgumentError(f"points: expected shape (M, 3), got {world.shape}")
+        pts, shape, axes, h = world, (len(world),), ("x", "y", "z"), float("nan")
+    else:
+        if plane is None and planar_z:
+            plane = ("xy", float(np.asarray(robot.fkine(np.zeros(robot.n)))[2, 3]))
+        if plane is not None:
+            name, offset = (
+                (plane, 0.0) if isinstance(plane, str) else (str(plane[0]), float(plane[1]))
+            )
+            if name not in _PLANES:
+                raise InvalidArgumentError(
+                    f'plane must be "xy", "xz", "yz" or (name, offset), got {plane!r}'
+                )
+            ia, ib, ic = _PLANES[name]
+            dims = [ia, ib]
+        else:
+            dims = [0, 1, 2]
+        if region is None:
+            region = [(base[d] - reach, base[d] + reach) for d in dims]
+        region = [tuple(map(float, r)) for r in region]
+        if len(region) != len(dims) or any(not (hi > lo) for lo, hi in region):
+            raise InvalidArgumentError(
+                f"region must give (lo, hi) with hi > lo for each of the {len(dims)} grid axes, "
+                f"got {region!r}"
+            )
+        ext = max(hi - lo for lo, hi in region)
+        h = float(spacing) if spacing is not None else ext / int(resolution)
+        if not (h > 0 and np.isfinite(h)):
+            raise InvalidArgumentError(f"spacing must be positive, got {h}")
+        counts = [max(1, int(round((hi - lo) / h))) for lo, hi in region]
+        axes_vals = [
+            lo + (np.arange(c) + 0.5) * ((hi - lo) / c)
+            for (lo, hi), c in zip(region, counts, strict=True)
+        ]
+        mesh = np.meshgrid(*axes_vals, indexing="ij")
+        pts = np.stack([m.ravel() for m in mesh], axis=1)
+        shape = tuple(counts)
+        world = np.zeros((len(pts), 3))
+        if plane is not None:
+            world[:, ia] = pts[:, 0]
+            world[:, ib] = pts[:, 1]
+            world[:, ic] = offset
+            axes = ("xyz"[ia], "xyz"[ib])
+        else:
+            world = pts
+            axes = ("x", "y", "z")
+        h = min((hi - lo) / c for (lo, hi), c in zip(region, counts, strict=True))
+    pstep = float(profile_step) if profile_step is not None else (h / 2 if np.isfinite(h) else 0.01)
+    if orientations is None:
+        orientations = 8 if wants_orientation else 0
+    if isinstance(orientations, (int, np.integer)):
+        rots = (
+            orientation_samples(int(orientations), normal if planar_z else None)
+            if orientations
+            else np.zeros((0, 3, 3))
+        )
+    else:
+        rots = np.asarray(orientations, dtype=float)
+    cb = _Bar(f"FTWS k={k}") if progress is True else (progress or None)
+    status, tol, rods = _core._ftws_points(
+        robot,
+        np.ascontiguousarray(world),
+        k,
+        float(frozen_step),
+        pstep,
+        bool(qlim),
+        method,
+        sweep_rows if method == "sweep" else rows,
+        rots,
+        int(ik_restarts),
+        float(ik_tol),
+        int(seed),
+        cb,
+    )
+    status = np.asarray(status, dtype=np.int8)
+    measure = error = None
+    if points is None:
+        cell = float(np.prod([(hi - lo) / c for (lo, hi), c in zip(region, shape, strict=True)]))
+        n_in = int((status == 1).sum())
+        n_unc = int((status == -1).sum())
+        measure = (n_in + 0.5 * n_unc) * cell
+        error = (0.5 * n_unc + 0.5 * _edge_cells(status, shape)) * cell
+    return FTWS(
+        points=pts,
+        world_points=world,
+        status=status,
+        shape=shape,
+        spacing=h,
+        axes=axes,
+        measure=measure,
+        error=error,
+        tolerance=float(tol),
+        rods=int(rods),
+        k=k,
+        task=task,
+        method=method,
+        settings={
+            "frozen_step": float(frozen_step),
+            "profile_step": pstep,
+            "qlim": bool(qlim),
+            "region": None if points is not None else [list(r) for r in region],
+            "orientations": int(len(rots)),
+            "ik_restarts": int(ik_restarts),
+            "ik_tol": float(ik_tol),
+        },
+        elapsed=time.time() - t0,
+        robot_name=getattr(robot, "name", ""),
+    )
