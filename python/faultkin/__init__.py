@@ -11,7 +11,6 @@ papers' joint i+1, link ``k`` the papers' link (frame) k+1.
 """
 
 from . import errors, models
-from . import reliability
 from ._core import (
     Calibration,
     FreeSwinging,
@@ -31,10 +30,11 @@ from .errors import FaultkinError
 from .ik import IKSolution, ikine
 from .objectives import Objective
 from .redundancy import PostureResult, gradient_projection, nullspace, optimize_posture
+from .reliability import k_out_of_n  # also binds faultkin.reliability
 from .robotfile import load, to_toml
 from .self_motion import Branch, Extremes, SelfMotion, extremes, self_motion
-from .urdf import load_urdf
 from .tolerance import LocalFaultTolerance, RODs, local_fault_tolerance, rods
+from .urdf import load_urdf
 from .workspace import FTWS, ftws, planar_ftws
 
 __all__ = [
@@ -63,9 +63,9 @@ __all__ = [
     "LocalFaultTolerance",
     "RODs",
     "ftws",
+    "k_out_of_n",
     "local_fault_tolerance",
     "planar_ftws",
-    "reliability",
     "rods",
     "errors",
     "load",
