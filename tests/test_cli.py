@@ -252,3 +252,30 @@ def test_reproduce_exits_1_when_a_section_fails(monkeypatch, tmp_path):
     monkeypatch.setattr(report, "reproduce", broken)
     res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
     assert res.exit_code == 1 and "robots (boom)" in res.stderr
+
+
+def test_urdf_with_an_open_mesh_loads_without_geometry(tmp_path):
+    import trimesh
+
+    sheet = trimesh.creation.box(extents=[1, 1, 1])
+    sheet.update_faces(np.arange(len(sheet.faces)) >= 6)
+    sheet.export(tmp_path / "sheet.stl")
+    (tmp_path / "r.urdf").write_text(
+        '<robot name="r"><link name="b"/><link name="l"><collision><geometry>'
+        '<mesh filename="sheet.stl"/></geometry></collision><inertial><mass value="2"/>'
+        '<origin xyz="0.5 0.5 0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>'
+        '</inertial></link><joint name="j" type="continuous"><parent link="b"/>'
+        '<child link="l"/><axis xyz="1 0 0"/></joint></robot>'
+    )
+    urdf = str(tmp_path / "r.urdf")
+    res = runner.invoke(app, ["info", urdf])
+    assert res.exit_code == 2 and "sheet.stl" in res.stderr and "--geometry none" in res.stderr
+    data = _json(["info", urdf, "--geometry", "none"])
+    assert data["objects"] == {"inertial": [2.0]}
+    data = _json(
+        ["measures", urdf, "--objects", "inertial", "--q", "0", "--failure", "calibration:0.1"]
+    )
+    # a 2 kg point mass 0.5 m off the x axis turned by 0.1 rad: chord 2 * 0.5 * sin(0.05)
+    assert data["measures"][0] == pytest.approx(2 * np.sin(0.05) ** 2, rel=1e-12)
+    res = runner.invoke(app, ["info", urdf, "--geometry", "some"])
+    assert res.exit_code == 2 and "--geometry" in res.stderr

@@ -514,3 +514,27 @@ def test_mimics_of_mimics_resolve_and_cycles_are_errors(tmp_path):
     cyc = side.replace('<mimic joint="s1" multiplier="0.5"/>', '<mimic joint="s2"/>')
     with pytest.raises(URDFError, match="cycle"):
         load_urdf(_write(tmp_path, cyc, "cyc.urdf"), tip="l1")
+
+
+@pytest.mark.parametrize(
+    "body, pattern",
+    [
+        ("", "defines no <link>"),
+        ("<link/>", "line 3: <link> without a name"),
+        (CHAIN.replace('<joint name="j1"', "<joint"), "<joint> without a name"),
+        (CHAIN.replace('<parent link="base"/>', ""), "'j1' has no <parent link"),
+        (CHAIN.replace(' type="revolute"', ""), "'j1' has no type"),
+        (CHAIN.replace('<origin xyz="0 0 0"', '<origin xyz="0 zero 0"'), "cannot read"),
+    ],
+)
+def test_incomplete_elements_are_named_with_their_line(tmp_path, body, pattern):
+    with pytest.raises(URDFError, match=pattern):
+        load_urdf(_write(tmp_path, body))
+
+
+def test_comments_and_a_missing_robot_name_are_accepted(tmp_path):
+    path = tmp_path / "c.urdf"
+    body = CHAIN.replace('<link name="l1">', '<link name="l1"><!-- x -->')
+    path.write_text("<robot><!-- a comment -->" + body + "</robot>")
+    robot = load_urdf(path)
+    assert robot.name == "c" and robot.n == 1

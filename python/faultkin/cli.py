@@ -65,6 +65,15 @@ PkgOpt = Annotated[
     ),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="print JSON instead of tables")]
+GeometryOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--geometry",
+        metavar="SETS",
+        help="URDF: object sets to build from the link geometry: collision, visual, all or none "
+        "(measures: default the one --objects names)",
+    ),
+]
 
 
 def _fail(message: str):
@@ -72,10 +81,20 @@ def _fail(message: str):
     raise typer.Exit(2)
 
 
-def _robot(spec: str, tip, package_dirs):
+def _robot(spec: str, tip, package_dirs, geometry: str | None = "collision"):
     from .robotfile import load
 
-    return load(spec, tip=tip, package_dirs=package_dirs or None)
+    sets = {
+        "collision": ("collision",),
+        "visual": ("visual",),
+        "all": ("collision", "visual"),
+        "none": (),
+    }
+    if geometry not in sets:
+        raise InvalidArgumentError(
+            f"--geometry: expected collision, visual, all or none, got {geometry!r}"
+        )
+    return load(spec, tip=tip, package_dirs=package_dirs or None, objects=sets[geometry])
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -175,7 +194,13 @@ def _handle(fn):
 
 
 @app.command(short_help="Joints, limits, masses and object sets of a robot.")
-def info(robot: RobotArg, tip: TipOpt = None, package_dir: PkgOpt = None, json_: JsonOpt = False):
+def info(
+    robot: RobotArg,
+    tip: TipOpt = None,
+    package_dir: PkgOpt = None,
+    geometry: GeometryOpt = "collision",
+    json_: JsonOpt = False,
+):
     """Joints, types, limits, masses and object sets of ROBOT.
 
     \b
@@ -186,7 +211,7 @@ def info(robot: RobotArg, tip: TipOpt = None, package_dir: PkgOpt = None, json_:
     """
 
     def run():
-        r = _robot(robot, tip, package_dir)
+        r = _robot(robot, tip, package_dir, geometry)
         sets = {}
         for s in r.object_sources:
             objs = r.link_objects(s)
@@ -272,6 +297,7 @@ def measures(
     gradient: Annotated[bool, typer.Option("--gradient", help="also d(ô_i)/d(q_j)")] = False,
     tip: TipOpt = None,
     package_dir: PkgOpt = None,
+    geometry: GeometryOpt = None,
     json_: JsonOpt = False,
 ):
     """The multi-object failure measures ô_i (EM eq. 22) of every joint i of ROBOT at --q.
@@ -287,7 +313,12 @@ def measures(
     def run():
         if phi not in ("path", "euclidean"):
             raise InvalidArgumentError(f"--phi: expected path or euclidean, got {phi!r}")
-        r = _robot(robot, tip, package_dir)
+        if geometry is None:  # build only the geometry the measures use
+            wanted = objects or "collision"
+            geom = wanted if wanted in ("collision", "visual") else "none"
+        else:
+            geom = geometry
+        r = _robot(robot, tip, package_dir, geom)
         qv = _q(r, q)
         fail = parse_failure(failure, r, qv)
         name, objs = objects_for(r, objects, density)

@@ -114,16 +114,22 @@ def _builtin(name: str):
     return None
 
 
-def load(path_or_name, tip: str | None = None, package_dirs: Sequence[str] | None = None):
-    """A robot from a robot file (``.toml``), a URDF (``.urdf``/``.xml``, with ``tip`` and
-    ``package_dirs`` as for :func:`faultkin.load_urdf`) or a built-in name (see
-    :func:`builtin_names`; ``planar-N`` is N unit links)."""
+def load(
+    path_or_name,
+    tip: str | None = None,
+    package_dirs: Sequence[str] | None = None,
+    objects: Sequence[str] = ("collision",),
+):
+    """A robot from a robot file (``.toml``), a URDF (``.urdf``/``.xml``, with ``tip``,
+    ``package_dirs`` and ``objects`` (the geometry sets to build) as for
+    :func:`faultkin.load_urdf`) or a built-in name (see :func:`builtin_names`; ``planar-N`` is
+    N unit links)."""
     s = os.fspath(path_or_name)
     ext = os.path.splitext(s)[1].lower()
     if ext in (".urdf", ".xml"):
         from .urdf import load_urdf
 
-        return load_urdf(s, tip=tip, package_dirs=package_dirs)
+        return load_urdf(s, tip=tip, package_dirs=package_dirs, objects=objects)
     if ext == ".toml":
         if tip is not None:
             raise InvalidArgumentError("tip applies to URDF files only")

@@ -68,6 +68,10 @@ def _parse(path: str) -> _Parsed:
         raise URDFError(f"{path}: malformed XML: {exc}") from exc
     if root.tag != "robot":
         raise URDFError(f"{path}: the root element is <{root.tag}>, not <robot>")
+    etree.strip_tags(root, etree.Comment)
+    _check_elements(path, root)
+    if root.get("name") is None:
+        root.set("name", os.path.splitext(os.path.basename(path))[0])
     import yourdfpy
 
     try:
@@ -101,6 +105,28 @@ def _parse(path: str) -> _Parsed:
         child_joint[j.child] = j
         children[j.parent].append(j)
     return _Parsed(path, links, joints, child_joint, children, model.name or os.path.basename(path))
+
+
+def _check_elements(path: str, root) -> None:
+    """Required attributes and children, checked with line numbers before yourdfpy reads them."""
+    links = root.findall("link")
+    if not links:
+        raise URDFError(f"{path}: the robot defines no <link>")
+    for el in links:
+        if not el.get("name"):
+            raise URDFError(f"{path}, line {el.sourceline}: <link> without a name")
+    for el in root.findall("joint"):
+        name = el.get("name")
+        if not name:
+            raise URDFError(f"{path}, line {el.sourceline}: <joint> without a name")
+        if el.get("type") is None:
+            raise URDFError(f"{path}, line {el.sourceline}: joint {name!r} has no type")
+        for tag in ("parent", "child"):
+            sub = el.find(tag)
+            if sub is None or not sub.get("link"):
+                raise URDFError(
+                    f"{path}, line {el.sourceline}: joint {name!r} has no <{tag} link=...>"
+                )
 
 
 def _root(p: _Parsed) -> str:
@@ -531,7 +557,13 @@ def load_urdf(
                 elements = (
                     p.links[link].collisions if source == "collision" else p.links[link].visuals
                 )
-                parts.extend(geometry.moments(e, link).transformed(T) for e in elements)
+                try:
+                    parts.extend(geometry.moments(e, link).transformed(T) for e in elements)
+                except MeshError as exc:
+                    raise MeshError(
+                        f"{exc} [{source} geometry of link {link!r}; objects=() (the command's "
+                        "--geometry none) imports the chain without geometry]"
+                    ) from exc
             seq.append(sum(parts[1:], parts[0]) if parts else None)
         robot = robot.with_objects(source, seq)
     return robot
