@@ -158,3 +158,17 @@ def test_mesh_objects_in_robot_files(tmp_path):
     m = load(tmp_path / "r.toml").link_objects("collision")[0]
     assert m.m == pytest.approx(3 * 0.2 * 0.4 * 0.2, rel=1e-6)
     np.testing.assert_allclose(m.h / m.m, [0.5, 0, 0], atol=1e-7)
+
+
+def test_the_real_robots_example_runs(tmp_path):
+    import subprocess
+    import sys
+
+    script = os.path.join(os.path.dirname(EXAMPLES), "real_robots.py")
+    res = subprocess.run([sys.executable, script, str(tmp_path)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    robot = faultkin.models.panda()
+    q = robot.qlim.mean(axis=0)
+    cal = faultkin.measures(robot, q, faultkin.Calibration(0.1), robot.link_objects("collision"))
+    assert f"{cal[3]:15.4e}" in res.stdout
+    assert (tmp_path / "panda.png").is_file() and (tmp_path / "panda.toml").is_file()
