@@ -185,7 +185,8 @@ def test_reproduction_section_quick(tmp_path):
     for key in ("path", "ft_trajectory_found", "completed_cases", "total_cases", "pinv_failed_cases"):
         assert key in task
     assert task["ft_trajectory_found"]
-    assert task["completed_cases"] == task["total_cases"] == 60
-    assert task["spatial"]["completed_cases"] == task["spatial"]["total_cases"]
+    assert task["completed_cases"] == task["total_cases"] == 3 * 5
+    assert task["spatial"]["ft_trajectory_found"]
+    assert task["spatial"]["completed_cases"] == task["spatial"]["total_cases"] == 7 * 5
     for f in section.figures:
         assert (tmp_path / f).stat().st_size > 1000

@@ -19,9 +19,10 @@ impl FloatArray {
         if let Ok(arr) = obj.cast::<PyArrayDyn<f64>>() {
             let ro = arr.readonly();
             let shape = ro.shape().to_vec();
+            // as_slice() also accepts Fortran order, whose memory order is not C order
             let data = match ro.as_slice() {
-                Ok(s) => s.to_vec(),
-                Err(_) => ro.as_array().iter().copied().collect(),
+                Ok(s) if arr.is_c_contiguous() => s.to_vec(),
+                _ => ro.as_array().iter().copied().collect(),
             };
             return Ok(Self { shape, data });
         }

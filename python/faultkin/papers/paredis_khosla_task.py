@@ -39,7 +39,7 @@ def spatial_path() -> Path:
     return Path.polyline(np.stack([EQ37, end]))
 
 
-def _study(robot, path, start, n_alpha, n_beta, duration, progress, label):
+def _study(robot, path, start, n_alpha, n_beta, duration, progress, label, n_times=FAILURE_TIMES):
     """Preimage, maps, plan, intervals and the failure campaign for one arm and path."""
     with progress(f"{label}: preimage and acceptability maps", robot.n + 1) as bar:
         pre = preimage(robot, path, n_alpha=n_alpha, n_beta=n_beta, seeds=32)
@@ -47,7 +47,7 @@ def _study(robot, path, start, n_alpha, n_beta, duration, progress, label):
         maps = acceptability(robot, pre)
         bar.advance(robot.n)
     plan = plan_fault_tolerant(robot, maps, start=start)
-    times = np.linspace(0.05, 0.95, FAILURE_TIMES) * duration
+    times = np.linspace(0.05, 0.95, n_times) * duration
     cases = [(j, float(t)) for j in range(robot.n) for t in times]
     ft_done, ft_final, pinv_failed, worst = [], [], [], None
     q0 = plan.q[0] if plan.found else None
@@ -164,14 +164,15 @@ def reproduce(out_dir, progress=silent_progress, quick: bool = False) -> Section
     planar_arm = models.planar([1.0, 1.0, 1.0])
     planar_path = Path.polyline(PLANAR_WAYPOINTS)
     n_alpha, n_beta = (40, 72) if quick else (200, 360)
+    n_times = 5 if quick else FAILURE_TIMES
     pre, maps, plan, intervals, planar, worst = _study(
-        planar_arm, planar_path, PLANAR_START, n_alpha, n_beta, 2.0, progress, "planar 3R")
+        planar_arm, planar_path, PLANAR_START, n_alpha, n_beta, 2.0, progress, "planar 3R", n_times)
     figures = _figures(out_dir, pre, maps, plan, intervals, worst, "pk_task_planar", planar=True)
 
     arm = models.rrc_k1207i()
-    s_alpha, s_beta = (12, 24) if quick else (25, 60)
+    # the documented start must fall in an acceptable cell, so the spatial grid is not coarsened
     spre, smaps, splan, sintervals, spatial, sworst = _study(
-        arm, spatial_path(), SPATIAL_START, s_alpha, s_beta, 2.0, progress, "K-1207i pose path")
+        arm, spatial_path(), SPATIAL_START, 25, 60, 2.0, progress, "K-1207i pose path", n_times)
     figures += _figures(out_dir, spre, smaps, splan, sintervals, sworst, "pk_task_spatial", planar=False)
 
     results = {"task": {**planar, "spatial": spatial}}
@@ -183,7 +184,7 @@ each self-motion manifold at α = 0, carried along the path by minimum-norm Newt
 A posture is acceptable for a failure of joint j when the ROD with θ<sub>j</sub> frozen follows
 the rest of the path without an internal singularity (PK's global condition); the plan is a
 dynamic-programming path through the acceptable set. Each joint then fails at
-{FAILURE_TIMES} instants under the controller of PK eq. (14) (timing α(t) = 3s² − 2s³ over 2 s,
+{n_times} instants under the controller of PK eq. (14) (timing α(t) = 3s² − 2s³ over 2 s,
 null-space pull toward the plan, failed column zeroed), and the same failures are applied to the
 plain pseudo-inverse trajectory from the same start.</p>
 <h3>Planar 3R</h3>{_table(planar)}
