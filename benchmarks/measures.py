@@ -31,19 +31,25 @@ import time
 import faultkin
 import numpy as np
 
-TARGETS = {"batched ô, n = 7": 2e6, "batched gradient, n = 7": 3e5, "single call µs": 3.0}
+
+def median_wall_cpu(fn, repeats: int, inner: int = 1) -> tuple[float, float]:
+    """Medians over ``repeats`` of the wall-clock and the process CPU time (all threads) of
+    ``inner`` back-to-back calls, per call. On a shared machine the CPU time is the steadier
+    figure: time spent waiting for a core does not count."""
+    fn()  # warm-up
+    wall, cpu = [], []
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        for _ in range(inner):
+            fn()
+        wall.append((time.perf_counter() - t0) / inner)
+        cpu.append((time.process_time() - c0) / inner)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def median_seconds(fn, repeats: int, inner: int = 1) -> float:
-    """Median over ``repeats`` of the mean time of ``inner`` back-to-back calls."""
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        times.append((time.perf_counter() - t0) / inner)
-    return statistics.median(times)
+    """Median over ``repeats`` of the wall-clock time of ``inner`` back-to-back calls."""
+    return median_wall_cpu(fn, repeats, inner)[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -284,11 +290,16 @@ def subject_table(name, robot, objects, N, repeats, phi="path"):
         unit = "µs/call" if per_call else "configs/s"
         print(f"   {label:34s}{cell(core)}{cell(numpy_)}{cell(naive)}{''.join(ratios)}   {unit}")
 
-    # single call from Python (µs per call)
+    # single call from Python (µs per call); the core's CPU times are kept for the projection
     inner = 2000
-    s_core = median_seconds(lambda: faultkin.measures(robot, q, locked, objects, phi), 15, inner)
-    s_free = median_seconds(lambda: faultkin.measures(robot, q, free, objects, phi), 15, inner)
-    s_grad = median_seconds(
+    cpu = {}
+    s_core, cpu["single"] = median_wall_cpu(
+        lambda: faultkin.measures(robot, q, locked, objects, phi), 15, inner
+    )
+    s_free, cpu["single_free"] = median_wall_cpu(
+        lambda: faultkin.measures(robot, q, free, objects, phi), 15, inner
+    )
+    s_grad, cpu["single_grad"] = median_wall_cpu(
         lambda: faultkin.measures_gradient(robot, q, locked, objects, phi), 15, inner
     )
     q1 = q[None]
@@ -301,16 +312,14 @@ def subject_table(name, robot, objects, N, repeats, phi="path"):
     row("single call ∇ô (locked)", s_grad, s_npg, s_nvg, per_call=True)
 
     # batched, N configurations per call
-    b_core = median_seconds(lambda: faultkin.measures(robot, Q, locked, objects, phi), repeats) / N
-    b_free = median_seconds(lambda: faultkin.measures(robot, Q, free, objects, phi), repeats) / N
-    b_grad = (
-        median_seconds(lambda: faultkin.measures_gradient(robot, Q, locked, objects, phi), repeats)
-        / N
-    )
-    b_gfree = (
-        median_seconds(lambda: faultkin.measures_gradient(robot, Q, free, objects, phi), repeats)
-        / N
-    )
+    def batched(fn, f):
+        wall, c = median_wall_cpu(lambda: fn(robot, Q, f, objects, phi), repeats)
+        return wall / N, c / N
+
+    b_core, cpu["batched"] = batched(faultkin.measures, locked)
+    b_free, cpu["batched_free"] = batched(faultkin.measures, free)
+    b_grad, cpu["batched_grad"] = batched(faultkin.measures_gradient, locked)
+    b_gfree, cpu["batched_grad_free"] = batched(faultkin.measures_gradient, free)
     b_np = median_seconds(lambda: ref.measures(Q), 3) / N
     b_npg = median_seconds(lambda: ref.gradient(Q), 3) / N
     Qn = Q[: max(N // 10, 1000)]  # the naive route is slow; its rate does not depend on N
@@ -320,20 +329,39 @@ def subject_table(name, robot, objects, N, repeats, phi="path"):
     row(f"batched ∇ô, N = {N:g} (locked)", b_grad, b_npg, b_nvg)
     row(f"batched ô, N = {N:g} (free-swing)", b_free, None, None)
     row(f"batched ∇ô, N = {N:g} (free-swing)", b_gfree, None, None)
+    cores = threads_used()
+    print(
+        f"   core CPU time (all threads): batched ô {cpu['batched'] * 1e9:.0f} / "
+        f"{cpu['batched_free'] * 1e9:.0f} ns per config (locked / free-swing), ∇ô "
+        f"{cpu['batched_grad'] * 1e9:.0f} / {cpu['batched_grad_free'] * 1e9:.0f}; "
+        f"single call ô {cpu['single'] * 1e6:.2f} / {cpu['single_free'] * 1e6:.2f} µs"
+    )
     return {
-        "single": s_core,
-        "single_free": s_free,
-        "single_grad": s_grad,
-        "batched": min(1 / b_core, 1 / b_free),
-        "batched_grad": min(1 / b_grad, 1 / b_gfree),
+        "wall": {
+            "single": max(s_core, s_free),
+            "batched": min(1 / b_core, 1 / b_free),
+            "batched_grad": min(1 / b_grad, 1 / b_gfree),
+        },
+        # an idle machine with `cores` cores would need the CPU time spread over them
+        "cpu": {
+            "single": max(cpu["single"], cpu["single_free"]),
+            "batched": cores / max(cpu["batched"], cpu["batched_free"]),
+            "batched_grad": cores / max(cpu["batched_grad"], cpu["batched_grad_free"]),
+        },
     }
 
 
+def threads_used() -> int:
+    env = os.environ.get("FAULTKIN_THREADS", "").strip()
+    return int(env) if env.isdigit() and int(env) > 0 else os.cpu_count() or 1
+
+
 def scaling_table(sizes, budget: float):
-    """Seconds per configuration of the batched ô and ∇ô on random chains of growing n, and the
-    exponent p of the fit t ∝ n^p."""
+    """CPU time per configuration (all threads; steadier than wall clock on a shared machine)
+    of the batched ô and ∇ô on random chains of growing n, and the exponent p of t ∝ n^p."""
     print("\n## Scaling with n (random chains, one box per link, locked failure, phi = 'path')")
-    print(f"   {'n':>4s}{'N':>9s}{'ô µs/config':>14s}{'∇ô µs/config':>15s}{'∇ô / ô':>9s}")
+    print("   CPU µs per configuration (all threads), median of 5; wall clock in brackets")
+    print(f"   {'n':>4s}{'N':>9s}{'ô':>20s}{'∇ô':>22s}{'∇ô / ô':>9s}")
     t_hat, t_grad = [], []
     for n in sizes:
         robot, objects = random_chain(n, seed=1000 + n, prismatic=0.0)
@@ -341,24 +369,17 @@ def scaling_table(sizes, budget: float):
         N_hat = int(min(200_000, max(2000, budget / (0.05e-6 * n))))
         N_grad = int(min(100_000, max(500, budget / (0.01e-6 * n * n))))
         Q = configurations(robot, max(N_hat, N_grad), 3)
-        th = (
-            median_seconds(
-                lambda Q=Q[:N_hat], r=robot, f=locked, o=objects: faultkin.measures(
-                    r, Q, f, o, "path"
-                ),
-                5,
-            )
-            / N_hat
+        Qh, Qg = Q[:N_hat], Q[:N_grad]
+        wh, th = median_wall_cpu(
+            lambda r=robot, Q=Qh, f=locked, o=objects: faultkin.measures(r, Q, f, o, "path"), 5
         )
-        tg = (
-            median_seconds(
-                lambda Q=Q[:N_grad], r=robot, f=locked, o=objects: faultkin.measures_gradient(
-                    r, Q, f, o, "path"
-                ),
-                5,
-            )
-            / N_grad
+        wg, tg = median_wall_cpu(
+            lambda r=robot, Q=Qg, f=locked, o=objects: faultkin.measures_gradient(
+                r, Q, f, o, "path"
+            ),
+            5,
         )
+        wh, th, wg, tg = wh / N_hat, th / N_hat, wg / N_grad, tg / N_grad
         t_hat.append(th)
         t_grad.append(tg)
         local = ""
@@ -368,7 +389,8 @@ def scaling_table(sizes, budget: float):
                 f"   local exponents: ô {np.log(t_hat[-1] / t_hat[-2]) / step:.2f}, "
                 f"∇ô {np.log(t_grad[-1] / t_grad[-2]) / step:.2f}"
             )
-        print(f"   {n:4d}{N_hat:9d}{th * 1e6:14.3f}{tg * 1e6:15.3f}{tg / th:9.1f}{local}")
+        cells = f"{th * 1e6:10.3f} ({wh * 1e6:7.3f}){tg * 1e6:12.3f} ({wg * 1e6:7.3f})"
+        print(f"   {n:4d}{N_hat:9d}{cells}{tg / th:9.1f}{local}")
     ln = np.log(sizes)
     for label, lo in (("n = 4..64", 0), ("n = 16..64", 2)):
         p_hat = np.polyfit(ln[lo:], np.log(t_hat[lo:]), 1)[0]
@@ -377,6 +399,15 @@ def scaling_table(sizes, budget: float):
             f"   fitted exponent over {label:10s}: ô {p_hat:.2f} (O(n) claimed), "
             f"∇ô {p_grad:.2f} (O(n²) claimed)"
         )
+    # The gradient's per-joint O(n) work (kinematics, moments) is dearer than its per-pair
+    # O(n²) work, so the exponent nears 2 only slowly; a two-term fit shows the split.
+    n_arr = np.asarray(sizes, float)
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([n_arr, n_arr**2]), np.asarray(t_grad), rcond=None)
+    share = b * n_arr[-1] ** 2 / (a * n_arr[-1] + b * n_arr[-1] ** 2)
+    print(
+        f"   ∇ô ≈ {a * 1e9:.1f} ns·n + {b * 1e9:.2f} ns·n² per configuration; the n² term is "
+        f"{100 * share:.0f} % of the time at n = {sizes[-1]}"
+    )
 
 
 def main():
@@ -401,22 +432,23 @@ def main():
     scaling_table([4, 8, 16, 32, 64], budget=0.05 if args.quick else 0.25)
 
     print("\n## Targets (K-1207i, the slower of locked and free-swinging)")
-    checks = [
-        ("batched ô, n = 7", res7["batched"], TARGETS["batched ô, n = 7"], ">="),
-        ("batched gradient, n = 7", res7["batched_grad"], TARGETS["batched gradient, n = 7"], ">="),
-        (
-            "single call µs",
-            max(res7["single"], res7["single_free"]) * 1e6,
-            TARGETS["single call µs"],
-            "<",
-        ),
-    ]
     print(
-        f"   (load average {os.getloadavg()[0]:.2f} at the end; other processes slow every figure)"
+        f"   wall clock: this run, load average {os.getloadavg()[0]:.2f} at the end (other "
+        f"processes slow it); CPU time: the core's CPU seconds spread over {threads_used()} "
+        "cores, what an idle machine would give"
     )
-    for label, value, target, op in checks:
-        ok = value >= target if op == ">=" else value < target
-        print(f"   {label:26s} {value:12.4g}  target {op} {target:g}   {'met' if ok else 'MISSED'}")
+    targets = [
+        ("batched ô, n = 7 (configs/s)", "batched", 2e6, ">="),
+        ("batched ∇ô, n = 7 (configs/s)", "batched_grad", 3e5, ">="),
+        ("single call (µs)", "single", 3.0, "<"),
+    ]
+    for label, key, target, op in targets:
+        cells = []
+        for clock in ("wall", "cpu"):
+            value = res7[clock][key] * (1e6 if key == "single" else 1)
+            ok = value >= target if op == ">=" else value < target
+            cells.append(f"{clock} {value:10.4g} {'met' if ok else 'MISSED':6s}")
+        print(f"   {label:30s} target {op} {target:<8g} {'   '.join(cells)}")
 
 
 if __name__ == "__main__":
