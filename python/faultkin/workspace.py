@@ -317,6 +317,10 @@ def ftws(
         method = "sweep" if joints_ok and not wants_orientation else "ik"
     if method not in ("sweep", "ik"):
         raise InvalidArgumentError(f'method must be "auto", "sweep" or "ik", got {method!r}')
+    if method == "sweep" and wants_orientation:
+        raise InvalidArgumentError(
+            'the sweep method handles position tasks only (use method="ik" for orientations)'
+        )
     sweep_rows = [0, 1, 2]
     base = np.asarray(robot.base, float)[:3, 3]
     reach = _core._reach_bound(robot, bool(qlim))

@@ -778,6 +778,25 @@ pub fn ftws_points(
     opts: &FtwsOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FtwsPoints> {
+    // FAULTKIN_THREADS=k runs on a pool of k threads (1: serially), as the other batches do.
+    let threads = std::env::var("FAULTKIN_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&k| k > 0);
+    if let Some(k) = threads {
+        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(k).build() {
+            return pool.install(|| ftws_points_in_pool(robot, points, opts, progress));
+        }
+    }
+    ftws_points_in_pool(robot, points, opts, progress)
+}
+
+fn ftws_points_in_pool(
+    robot: &Robot,
+    points: &[f64],
+    opts: &FtwsOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FtwsPoints> {
     check_options(robot, opts)?;
     if points.len() % 3 != 0 {
         return Err(FaultkinError::dimension(
@@ -948,14 +967,15 @@ fn inner_radius(l: &[f64]) -> f64 {
     l.iter().map(|&x| 2.0 * x - s).fold(0.0, f64::max)
 }
 
-/// Intersects two sorted lists of disjoint closed intervals.
-fn intersect(a: &[(f64, f64)], b: &[(f64, f64)]) -> Vec<(f64, f64)> {
+/// Intersects two sorted lists of disjoint closed intervals; intervals that cross by less than
+/// `eps` (rounding in sums of lengths) are kept as points.
+fn intersect(a: &[(f64, f64)], b: &[(f64, f64)], eps: f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for &(a0, a1) in a {
         for &(b0, b1) in b {
             let (lo, hi) = (a0.max(b0), a1.min(b1));
-            if lo <= hi {
-                out.push((lo, hi));
+            if lo <= hi + eps {
+                out.push((lo.min(hi), hi.max(lo)));
             }
         }
     }
@@ -995,6 +1015,7 @@ pub fn planar_ftws_intervals(lengths: &[f64], k: usize) -> Result<Vec<(f64, f64)
         )));
     }
     let total: f64 = lengths.iter().sum();
+    let eps = 1e-12 * total.max(1.0);
     let mut allowed = vec![(0.0, total)];
     for set in subsets(n, k) {
         let failed = |j: usize| set.contains(&j);
@@ -1023,22 +1044,23 @@ pub fn planar_ftws_intervals(lengths: &[f64], k: usize) -> Result<Vec<(f64, f64)
             .map(|&(lo, hi)| hi - (lo_sum - lo))
             .fold(0.0, f64::max);
         let r_max = outer - b0;
-        if r_max < 0.0 {
+        if r_max < -eps {
             return Ok(Vec::new());
         }
+        let r_max = r_max.max(0.0);
         // dist(r, [a0, b0]) >= I: r <= a0 − I or r >= b0 + I (everything when I = 0).
         let mut ok = Vec::new();
         if inner <= 0.0 {
             ok.push((0.0, r_max));
         } else {
-            if a0 - inner >= 0.0 {
-                ok.push((0.0, (a0 - inner).min(r_max)));
+            if a0 - inner >= -eps {
+                ok.push((0.0, (a0 - inner).clamp(0.0, r_max)));
             }
-            if b0 + inner <= r_max {
-                ok.push((b0 + inner, r_max));
+            if b0 + inner <= r_max + eps {
+                ok.push(((b0 + inner).min(r_max), r_max));
             }
         }
-        allowed = intersect(&allowed, &ok);
+        allowed = intersect(&allowed, &ok, eps);
         if allowed.is_empty() {
             return Ok(allowed);
         }
