@@ -320,3 +320,30 @@ def test_objects_on_later_links_do_not_load_earlier_only_joints():
     only_2 = [None, None, objs[2][0], None, None]
     hat = faultkin.measures(robot, q, cal, only_2)
     assert np.all(hat[3:] == 0.0) and np.all(hat[:3] > 0)
+
+
+def test_one_row_of_given_errors_broadcasts_over_a_batch():
+    rng, chain, robot, objs = random_setup(5, "modified", 25)
+    M = moments_of(objs)
+    Q = np.array([random_q(rng, chain) for _ in range(90)])
+    e = rng.uniform(-1, 1, 5)
+    for phi in PHIS:
+        given = faultkin.measures(robot, Q, faultkin.JointErrors(e), M, phi=phi)
+        calibration = faultkin.measures(robot, Q, faultkin.Calibration(e), M, phi=phi)
+        np.testing.assert_array_equal(given, calibration)
+        assert np.abs(given[0] - given[1]).max() > 0  # the configurations do matter
+
+
+def test_the_tool_transform_changes_no_measure():
+    """Objects ride on link frames; the tool frame only moves the tip."""
+    rng, chain, robot, objs = random_setup(6, "standard", 26)
+    M = moments_of(objs)
+    q = random_q(rng, chain)
+    tooled = robot.with_tool(random_transform(rng, 0.5))
+    assert np.abs(tooled.fkine(q) - robot.fkine(q)).max() > 1e-3
+    cal = faultkin.Calibration(rng.uniform(-1, 1, 6))
+    for phi in PHIS:
+        v0, g0 = faultkin.measures_and_gradient(robot, q, cal, M, phi=phi)
+        v1, g1 = faultkin.measures_and_gradient(tooled, q, cal, M, phi=phi)
+        np.testing.assert_array_equal(v0, v1)
+        np.testing.assert_array_equal(g0, g1)
