@@ -16,9 +16,8 @@ import argparse
 import statistics
 import time
 
-import numpy as np
-
 import faultkin
+import numpy as np
 from faultkin.papers.paredis_khosla_task import PLANAR_WAYPOINTS
 
 
@@ -91,12 +90,24 @@ def main():
     t0 = time.perf_counter()
     exact = faultkin.acceptability(robot, pre, exact=True)
     t_exact = time.perf_counter() - t0
-    same = np.mean([((exact.blocked[s] == -1) == (maps.blocked[s] == -1)).mean() for s in range(len(pre.sheets))])
+    same = np.mean(
+        [
+            ((exact.blocked[s] == -1) == (maps.blocked[s] == -1)).mean()
+            for s in range(len(pre.sheets))
+        ]
+    )
 
     rng = np.random.default_rng(0)
     targets = pre.samples[:, :2, 3]
-    picks = [(int(rng.integers(len(pre.sheets))), int(rng.integers(3)), int(rng.integers(n_alpha)),
-              int(rng.integers(n_beta))) for _ in range(args.cells)]
+    picks = [
+        (
+            int(rng.integers(len(pre.sheets))),
+            int(rng.integers(3)),
+            int(rng.integers(n_alpha)),
+            int(rng.integers(n_beta)),
+        )
+        for _ in range(args.cells)
+    ]
     t0 = time.perf_counter()
     agree = 0
     for s, j, i, b in picks:
@@ -105,16 +116,26 @@ def main():
     per_cell = (time.perf_counter() - t0) / args.cells
     baseline = per_cell * cells
 
-    print(f"planar 3R, path {PLANAR_WAYPOINTS}, {n_alpha} alpha x {n_beta} beta, "
-          f"{len(pre.sheets)} sheet(s), 3 joints = {cells} cells")
+    print(
+        f"planar 3R, path {PLANAR_WAYPOINTS}, {n_alpha} alpha x {n_beta} beta, "
+        f"{len(pre.sheets)} sheet(s), 3 joints = {cells} cells"
+    )
     print(f"{'':28s}{'median s':>12s}")
     print(f"{'preimage (core)':28s}{statistics.median(times_pre):12.3f}")
     print(f"{'acceptability maps (core)':28s}{core:12.3f}")
     print(f"{'maps, exact (core)':28s}{t_exact:12.3f}   (every cell followed to the end)")
-    print(f"{'per-cell numpy baseline':28s}{baseline:12.1f}   (extrapolated from {args.cells} cells)")
+    print(
+        f"{'per-cell numpy baseline':28s}{baseline:12.1f}   (extrapolated from {args.cells} cells)"
+    )
     print(f"speed-up of the core over the baseline: {baseline / core:.0f}x")
-    print(f"agreement on the sampled cells: {agree}/{args.cells}; reuse vs exact maps: {same:.4%} of cells")
-    print(f"target: maps under 10 s -> {'met' if core + statistics.median(times_pre) < 10 else 'MISSED'}")
+    print(
+        f"agreement on the sampled cells: {agree}/{args.cells}; "
+        f"reuse vs exact maps: {same:.4%} of cells"
+    )
+    print(
+        "target: maps under 10 s -> "
+        + ("met" if core + statistics.median(times_pre) < 10 else "MISSED")
+    )
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Task-specific fault tolerance (PK 4.2-4.3) of a 3-DOF planar arm, in a dozen lines.
 
-    python examples/task_fault_tolerance.py
+python examples/task_fault_tolerance.py
 """
 
 import faultkin
@@ -13,5 +13,10 @@ print(f"acceptable postures: {maps.fraction():.1%} of the preimage")
 plan = faultkin.plan_fault_tolerant(arm, maps)  # PK Fig. 9
 print("fault-tolerant trajectory found:", plan.found)
 for joint in range(arm.n):  # joint 0 is the paper's joint 1
-    run = faultkin.simulate(arm, path, plan.q[0], failure=(joint, 1.0), secondary=plan, gain=200, duration=2.0)
-    print(f"joint {joint + 1} fails at t = 1 s: completed={run.completed}, final error {run.final_error:.1e}")
+    run = faultkin.simulate(
+        arm, path, plan.q[0], failure=(joint, 1.0), secondary=plan, gain=200, duration=2.0
+    )
+    print(
+        f"joint {joint + 1} fails at t = 1 s: completed={run.completed}, "
+        f"final error {run.final_error:.1e}"
+    )

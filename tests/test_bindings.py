@@ -1,8 +1,7 @@
 """Array conversion at the Python boundary."""
 
-import numpy as np
-
 import faultkin
+import numpy as np
 
 
 def test_fortran_ordered_and_strided_arrays_read_in_index_order():

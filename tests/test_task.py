@@ -1,9 +1,8 @@
 """Task-specific fault tolerance and control through a failure (PK sections 4.2-4.3)."""
 
+import faultkin
 import numpy as np
 import pytest
-
-import faultkin
 from faultkin.errors import DimensionError, InvalidArgumentError
 
 PATH_POINTS = [[2.0, 0.0], [0.0, 2.0]]
@@ -97,8 +96,13 @@ def test_acceptability_agrees_with_direct_simulation(planar, path, maps):
         i = int(rng.integers(0, 20))
         b = int(rng.integers(72))
         code = maps.blocked[0][j, i, b]
-        sim = faultkin.simulate(planar, _sub_path(path, pre.alpha[i]), pre.sheets[0].thetas[i, b],
-                                failure=(j, 0.0), duration=2.0)
+        sim = faultkin.simulate(
+            planar,
+            _sub_path(path, pre.alpha[i]),
+            pre.sheets[0].thetas[i, b],
+            failure=(j, 0.0),
+            duration=2.0,
+        )
         agree += (code == -1) == sim.completed
         total += 1
     assert agree >= total - 1  # one cell may sit on the boundary of the acceptable set
@@ -110,7 +114,10 @@ def test_fate_reuse_matches_following_every_cell(planar, maps):
         same = (exact.blocked[s] == -1) == (maps.blocked[s] == -1)
         assert same.mean() > 0.995
         blocked_both = (exact.blocked[s] >= 0) & (maps.blocked[s] >= 0)
-        assert np.all(maps.blocked[s][blocked_both] > np.broadcast_to(np.arange(40)[None, :, None], blocked_both.shape)[blocked_both] - 1)
+        assert np.all(
+            maps.blocked[s][blocked_both]
+            > np.broadcast_to(np.arange(40)[None, :, None], blocked_both.shape)[blocked_both] - 1
+        )
 
 
 def test_acceptable_set_is_a_strict_subset(maps):
@@ -139,7 +146,9 @@ def test_no_plan_reports_where_it_is_blocked(planar):
     pre = faultkin.preimage(planar, path, n_alpha=30, n_beta=60)
     maps = faultkin.acceptability(planar, pre)
     bad = np.flatnonzero(~maps.acceptable(0)[0])
-    plan = faultkin.plan_fault_tolerant(planar, maps, start=pre.sheets[0].thetas[0, bad[len(bad) // 2]])
+    plan = faultkin.plan_fault_tolerant(
+        planar, maps, start=pre.sheets[0].thetas[0, bad[len(bad) // 2]]
+    )
     assert not plan.found
     assert plan.reason
     with pytest.raises(InvalidArgumentError):
@@ -149,7 +158,9 @@ def test_no_plan_reports_where_it_is_blocked(planar):
 def test_controller_holds_the_path_before_and_after_a_failure(planar, path, maps):
     plan = faultkin.plan_fault_tolerant(planar, maps)
     for j, t in [(0, 0.6), (1, 1.0), (2, 1.4)]:
-        sim = faultkin.simulate(planar, path, plan.q[0], failure=(j, t), secondary=plan, gain=200, duration=2.0)
+        sim = faultkin.simulate(
+            planar, path, plan.q[0], failure=(j, t), secondary=plan, gain=200, duration=2.0
+        )
         before = sim.times < t
         assert sim.error[before].max() < 1e-3
         assert sim.completed
@@ -182,7 +193,13 @@ def test_reproduction_section_quick(tmp_path):
 
     section = paredis_khosla_task.reproduce(tmp_path, quick=True)
     task = section.results["task"]
-    for key in ("path", "ft_trajectory_found", "completed_cases", "total_cases", "pinv_failed_cases"):
+    for key in (
+        "path",
+        "ft_trajectory_found",
+        "completed_cases",
+        "total_cases",
+        "pinv_failed_cases",
+    ):
         assert key in task
     assert task["ft_trajectory_found"]
     assert task["completed_cases"] == task["total_cases"] == 3 * 5
@@ -190,3 +207,40 @@ def test_reproduction_section_quick(tmp_path):
     assert task["spatial"]["completed_cases"] == task["spatial"]["total_cases"] == 7 * 5
     for f in section.figures:
         assert (tmp_path / f).stat().st_size > 1000
+
+
+def test_command_line_task_matches_the_api(planar):
+    import json
+
+    from faultkin.cli import app
+    from typer.testing import CliRunner
+
+    res = CliRunner().invoke(
+        app,
+        [
+            "task",
+            "planar-3",
+            "--path",
+            "2,0",
+            "--path",
+            "0,2",
+            "--n-alpha",
+            "40",
+            "--n-beta",
+            "72",
+            "--failures",
+            "2",
+            "--json",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    maps = faultkin.acceptability(
+        planar, faultkin.Path.polyline(PATH_POINTS), n_alpha=40, n_beta=72
+    )
+    assert data["acceptable_fraction"] == pytest.approx(maps.fraction(), abs=1e-12)
+    assert data["ft_trajectory_found"] is True
+    assert data["completed_cases"] == data["total_cases"] == 6
+    bad = CliRunner().invoke(app, ["task", "rrc-k1207i", "--path", "2,0", "--path", "0,2"])
+    assert bad.exit_code == 2
+    assert "one degree of redundancy" in bad.output

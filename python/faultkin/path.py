@@ -57,10 +57,9 @@ def _natural_cubic(u: np.ndarray, y: np.ndarray) -> Callable[[np.ndarray], np.nd
         i = np.clip(np.searchsorted(u, x, side="right") - 1, 0, k - 2)
         t0, t1, hi = u[i], u[i + 1], h[i]
         a, b = (t1 - x) / hi, (x - t0) / hi
-        return (
-            (a[:, None] * y[i] + b[:, None] * y[i + 1])
-            + ((a**3 - a)[:, None] * M[i] + (b**3 - b)[:, None] * M[i + 1]) * (hi**2)[:, None] / 6
-        )
+        return (a[:, None] * y[i] + b[:, None] * y[i + 1]) + (
+            (a**3 - a)[:, None] * M[i] + (b**3 - b)[:, None] * M[i + 1]
+        ) * (hi**2)[:, None] / 6
 
     return evaluate
 
@@ -133,7 +132,9 @@ class Path:
                 out[r, :3, :3] = w[s, :3, :3] @ _rot_exp(t * rel[s])
             return out
 
-        return cls(poses, "pose", f"pose {'spline' if spline else 'polyline'} through {len(w)} waypoints")
+        return cls(
+            poses, "pose", f"pose {'spline' if spline else 'polyline'} through {len(w)} waypoints"
+        )
 
     @classmethod
     def polyline(cls, points) -> Path:
@@ -147,7 +148,9 @@ class Path:
         return cls._from_waypoints(points, spline=True)
 
     @classmethod
-    def from_function(cls, function: Callable[[np.ndarray], np.ndarray], dim, description="") -> Path:
+    def from_function(
+        cls, function: Callable[[np.ndarray], np.ndarray], dim, description=""
+    ) -> Path:
         """A path from ``function(alpha (N,)) -> (N, dim)`` positions or (N, 4, 4) poses."""
         return cls(function, dim, description or "function")
 
@@ -186,7 +189,12 @@ class Path:
         """A JSON-ready description: the kind and n sampled points."""
         a = np.linspace(0.0, 1.0, n)
         pts = self(a)
-        return {"description": self.description, "dim": self.dim, "alpha": a.tolist(), "points": pts.tolist()}
+        return {
+            "description": self.description,
+            "dim": self.dim,
+            "alpha": a.tolist(),
+            "points": pts.tolist(),
+        }
 
     def __repr__(self) -> str:
         return f"Path(dim={self.dim!r}, {self.description})"

@@ -103,8 +103,16 @@ class Preimage:
         return ax
 
 
-def preimage(robot, path, n_alpha: int = 200, n_beta: int = 360, seeds: int = 64, seed: int = 0,
-             step: float = 0.02, qlim: bool = False) -> Preimage:
+def preimage(
+    robot,
+    path,
+    n_alpha: int = 200,
+    n_beta: int = 360,
+    seeds: int = 64,
+    seed: int = 0,
+    step: float = 0.02,
+    qlim: bool = False,
+) -> Preimage:
     """The preimage of ``path`` for a ``robot`` with one degree of redundancy for it.
 
     ``n_alpha`` path samples, ``n_beta`` postures per manifold, ``seeds`` random starts
@@ -112,7 +120,9 @@ def preimage(robot, path, n_alpha: int = 200, n_beta: int = 360, seeds: int = 64
     """
     path = _check_path(path)
     samples = path.samples(n_alpha)
-    sheets = _core._preimage(robot, samples, path.task_rows, n_beta, _seeds(robot, seeds, seed), step, qlim)
+    sheets = _core._preimage(
+        robot, samples, path.task_rows, n_beta, _seeds(robot, seeds, seed), step, qlim
+    )
     return Preimage(
         robot=robot,
         path=path,
@@ -155,7 +165,13 @@ class Acceptability:
             den += int(valid.sum())
         return num / den if den else 0.0
 
-    def plot(self, joint: int | None = None, sheet: int = 0, ax=None, plan: FaultTolerantPlan | None = None):
+    def plot(
+        self,
+        joint: int | None = None,
+        sheet: int = 0,
+        ax=None,
+        plan: FaultTolerantPlan | None = None,
+    ):
         """The (α, β) map: unacceptable cells grey, contours of the frozen joint's angle (solid)
         and the internally singular locus (dotted) for ``joint``; all joints combined when None."""
         import matplotlib.pyplot as plt
@@ -165,8 +181,16 @@ class Acceptability:
         pre = self.preimage
         ok = self.acceptable(sheet, joint) & pre.sheets[sheet].valid
         extent = (0, 1, 0, 1)
-        ax.imshow(np.where(ok, 1.0, 0.55).T, origin="lower", aspect="auto", cmap="gray", vmin=0, vmax=1,
-                  extent=extent, interpolation="nearest")
+        ax.imshow(
+            np.where(ok, 1.0, 0.55).T,
+            origin="lower",
+            aspect="auto",
+            cmap="gray",
+            vmin=0,
+            vmax=1,
+            extent=extent,
+            interpolation="nearest",
+        )
         A, B = np.meshgrid(pre.alpha, pre.beta, indexing="ij")
         if joint is not None:
             th = pre.sheets[sheet].thetas[..., joint]
@@ -178,16 +202,27 @@ class Acceptability:
         else:
             ax.set_title("acceptable postures (white), all failures")
         if plan is not None and plan.found and plan.sheet == sheet:
-            ax.plot(pre.alpha, plan.beta, "--", color="tab:red", lw=1.5, label="fault-tolerant β(α)")
+            ax.plot(
+                pre.alpha, plan.beta, "--", color="tab:red", lw=1.5, label="fault-tolerant β(α)"
+            )
             ax.legend(loc="upper right", fontsize=7)
         ax.set_xlabel("α")
         ax.set_ylabel("β")
         return ax
 
 
-def acceptability(robot, path_or_preimage, n_alpha: int = 200, n_beta: int = 360, joints=None,
-                  singular_det: float = 1e-6, max_jump: float = 0.25, qlim: bool = False, exact: bool = False,
-                  **kw) -> Acceptability:
+def acceptability(
+    robot,
+    path_or_preimage,
+    n_alpha: int = 200,
+    n_beta: int = 360,
+    joints=None,
+    singular_det: float = 1e-6,
+    max_jump: float = 0.25,
+    qlim: bool = False,
+    exact: bool = False,
+    **kw,
+) -> Acceptability:
     """Acceptability of every (α, β) of the preimage for a failure of each joint in ``joints``
     (default all): the ROD with that joint frozen is continued along the rest of the path and
     must neither meet an internal singularity (|det J_ROD| < ``singular_det`` or a sign change)
@@ -205,8 +240,17 @@ def acceptability(robot, path_or_preimage, n_alpha: int = 200, n_beta: int = 360
         det = np.full((robot.n,) + sheet.valid.shape, np.nan)
         for j in joints:
             codes[j], det[j] = _core._acceptability(
-                robot, pre.samples, pre.task_rows, sheet.thetas, sheet.valid.ravel().tolist(), sheet.closed, j,
-                singular_det, max_jump, qlim, exact,
+                robot,
+                pre.samples,
+                pre.task_rows,
+                sheet.thetas,
+                sheet.valid.ravel().tolist(),
+                sheet.closed,
+                j,
+                singular_det,
+                max_jump,
+                qlim,
+                exact,
             )
         blocked.append(codes)
         dets.append(det)
@@ -270,8 +314,9 @@ def _start_cell(pre: Preimage, start) -> tuple[int, int, float]:
     return best
 
 
-def plan_fault_tolerant(robot, maps: Acceptability, max_step: int = 2, smooth: int = 9,
-                        start=None) -> FaultTolerantPlan:
+def plan_fault_tolerant(
+    robot, maps: Acceptability, max_step: int = 2, smooth: int = 9, start=None
+) -> FaultTolerantPlan:
     """A continuous β(α) through the acceptable set: dynamic programming over the (α, β) grid
     (moves of at most ``max_step`` β cells per α sample) maximising the summed clearance from
     unacceptable cells, then smoothed by a moving average of ``smooth`` samples where that stays
@@ -291,7 +336,9 @@ def plan_fault_tolerant(robot, maps: Acceptability, max_step: int = 2, smooth: i
         choice = np.zeros((n_alpha, n_beta), dtype=int)
         offsets = range(-max_step, max_step + 1)
         for i in range(n_alpha - 2, -1, -1):
-            cand = np.stack([np.roll(value, -o) if sheet.closed else _shift(value, o) for o in offsets])
+            cand = np.stack(
+                [np.roll(value, -o) if sheet.closed else _shift(value, o) for o in offsets]
+            )
             k = np.argmax(cand, axis=0)
             choice[i] = np.array(list(offsets))[k]
             value = np.where(ok[i], clear[i] + cand[k, np.arange(n_beta)], -np.inf)
@@ -315,36 +362,59 @@ def plan_fault_tolerant(robot, maps: Acceptability, max_step: int = 2, smooth: i
                 best = (value[b0], s, b0, choice)
     if best is None:
         alpha = None if furthest < 0 else float(pre.alpha[furthest])
-        return FaultTolerantPlan(False, blocked_alpha=alpha,
-                                 reason="no continuous beta(alpha) stays in the acceptable set"
-                                 + ("" if alpha is None else f"; every candidate is blocked after alpha = {alpha:.3f}"))
+        return FaultTolerantPlan(
+            False,
+            blocked_alpha=alpha,
+            reason="no continuous beta(alpha) stays in the acceptable set"
+            + ("" if alpha is None else f"; every candidate is blocked after alpha = {alpha:.3f}"),
+        )
     _, s, b0, choice = best
     sheet = pre.sheets[s]
     n_alpha, n_beta = sheet.valid.shape
     idx = np.zeros(n_alpha, dtype=int)
     idx[0] = b0
     for i in range(n_alpha - 1):
-        idx[i + 1] = (idx[i] + choice[i, idx[i]]) % n_beta if sheet.closed else idx[i] + choice[i, idx[i]]
-    beta_cells = np.unwrap(idx * 2 * np.pi / n_beta) * n_beta / (2 * np.pi) if sheet.closed else idx.astype(float)
+        idx[i + 1] = (
+            (idx[i] + choice[i, idx[i]]) % n_beta if sheet.closed else idx[i] + choice[i, idx[i]]
+        )
+    beta_cells = (
+        np.unwrap(idx * 2 * np.pi / n_beta) * n_beta / (2 * np.pi)
+        if sheet.closed
+        else idx.astype(float)
+    )
     ok = maps.acceptable(s) & sheet.valid
     if smooth > 1:
         kernel = np.ones(smooth) / smooth
         padded = np.pad(beta_cells, smooth // 2, mode="edge")
         smoothed = np.convolve(padded, kernel, mode="valid")
-        cells = np.rint(smoothed).astype(int) % n_beta if sheet.closed else np.clip(np.rint(smoothed).astype(int), 0, n_beta - 1)
+        cells = (
+            np.rint(smoothed).astype(int) % n_beta
+            if sheet.closed
+            else np.clip(np.rint(smoothed).astype(int), 0, n_beta - 1)
+        )
         keep = ok[np.arange(n_alpha), cells]
         beta_cells = np.where(keep, smoothed, beta_cells)
     # postures: interpolate between neighbouring strands, then project onto the path
     lo = np.floor(beta_cells).astype(int)
     frac = beta_cells - lo
     hi = lo + 1
-    lo_i, hi_i = (lo % n_beta, hi % n_beta) if sheet.closed else (np.clip(lo, 0, n_beta - 1), np.clip(hi, 0, n_beta - 1))
+    lo_i, hi_i = (
+        (lo % n_beta, hi % n_beta)
+        if sheet.closed
+        else (np.clip(lo, 0, n_beta - 1), np.clip(hi, 0, n_beta - 1))
+    )
     rows = np.arange(n_alpha)
     qa, qb = sheet.thetas[rows, lo_i], sheet.thetas[rows, hi_i]
     d = qb - qa
     d = (d + np.pi) % (2 * np.pi) - np.pi  # strands of a loop may differ by whole turns
-    q, converged = _core._project_to_path(robot, pre.samples, pre.task_rows, rows.tolist(), qa + frac[:, None] * d)
-    q = np.where(np.asarray(converged)[:, None], q, sheet.thetas[rows, np.rint(beta_cells).astype(int) % n_beta])
+    q, converged = _core._project_to_path(
+        robot, pre.samples, pre.task_rows, rows.tolist(), qa + frac[:, None] * d
+    )
+    q = np.where(
+        np.asarray(converged)[:, None],
+        q,
+        sheet.thetas[rows, np.rint(beta_cells).astype(int) % n_beta],
+    )
     q = np.unwrap(q, axis=0)
     beta = (beta_cells / n_beta) % 1.0 if sheet.closed else beta_cells / n_beta
     cells = np.rint(beta_cells).astype(int) % n_beta
@@ -437,9 +507,21 @@ class Simulation:
         return ax
 
 
-def simulate(robot, path, q0, dt: float = 1e-3, failure: tuple[int, float] | None = None, secondary=None,
-             gain: float = 50.0, duration: float = 1.0, settle: float = 0.2, samples: int = 400,
-             track_tol: float = 1e-3, final_tol: float = 1e-6, max_speed: float = 20.0) -> Simulation:
+def simulate(
+    robot,
+    path,
+    q0,
+    dt: float = 1e-3,
+    failure: tuple[int, float] | None = None,
+    secondary=None,
+    gain: float = 50.0,
+    duration: float = 1.0,
+    settle: float = 0.2,
+    samples: int = 400,
+    track_tol: float = 1e-3,
+    final_tol: float = 1e-6,
+    max_speed: float = 20.0,
+) -> Simulation:
     """Kinematic control along ``path`` from ``q0`` with the controller of PK eq. (14), before
     and after a ``failure = (joint, time)``: from that time the joint is braked and its Jacobian
     column zeroed.
@@ -460,14 +542,33 @@ def simulate(robot, path, q0, dt: float = 1e-3, failure: tuple[int, float] | Non
     elif secondary is not None:
         iv = np.asarray(secondary, dtype=float)
         if iv.ndim != 3 or iv.shape[1:] != (robot.n, 2):
-            raise InvalidArgumentError(f"secondary intervals must have shape (N, {robot.n}, 2), got {iv.shape}")
+            raise InvalidArgumentError(
+                f"secondary intervals must have shape (N, {robot.n}, 2), got {iv.shape}"
+            )
         kind, lower, upper = "intervals", iv[..., 0], iv[..., 1]
-    n_samples = {"track": len(planned) if planned is not None else samples,
-                 "intervals": len(lower) if lower is not None else samples}.get(kind, samples)
+    n_samples = {
+        "track": len(planned) if planned is not None else samples,
+        "intervals": len(lower) if lower is not None else samples,
+    }.get(kind, samples)
     targets = path.samples(n_samples)
     res = _core._simulate(
-        robot, targets, path.task_rows, [float(v) for v in q0], dt, duration, settle,
-        None if failure is None else (int(failure[0]), float(failure[1])), kind, gain,
-        planned, lower, upper, max_speed, track_tol, final_tol,
+        robot,
+        targets,
+        path.task_rows,
+        [float(v) for v in q0],
+        dt,
+        duration,
+        settle,
+        None if failure is None else (int(failure[0]), float(failure[1])),
+        kind,
+        gain,
+        planned,
+        lower,
+        upper,
+        max_speed,
+        track_tol,
+        final_tol,
     )
-    return Simulation(res["times"], res["q"], res["error"], res["alpha"], bool(res["completed"]), failure)
+    return Simulation(
+        res["times"], res["q"], res["error"], res["alpha"], bool(res["completed"]), failure
+    )

@@ -54,12 +54,16 @@ def _study(robot, path, start, n_alpha, n_beta, duration, progress, label, n_tim
     with progress(f"{label}: failure campaign", len(cases)) as bar:
         for j, t in cases:
             if q0 is not None:
-                ft = simulate(robot, path, q0, failure=(j, t), secondary=plan, gain=GAIN, duration=duration)
+                ft = simulate(
+                    robot, path, q0, failure=(j, t), secondary=plan, gain=GAIN, duration=duration
+                )
                 pinv = simulate(robot, path, q0, failure=(j, t), duration=duration)
                 ft_done.append(ft.completed)
                 ft_final.append(ft.final_error)
                 pinv_failed.append(not pinv.completed)
-                if not pinv.completed and (worst is None or pinv.error.max() > worst[2].error.max()):
+                if not pinv.completed and (
+                    worst is None or pinv.error.max() > worst[2].error.max()
+                ):
                     worst = (ft, (j, t), pinv)
             bar.advance()
     intervals = ft_joint_intervals(maps, plan) if plan.found else None
@@ -81,7 +85,9 @@ def _study(robot, path, start, n_alpha, n_beta, duration, progress, label, n_tim
     return pre, maps, plan, intervals, summary, worst
 
 
-def _figures(out_dir: FilePath, pre, maps, plan, intervals, worst, prefix: str, planar: bool) -> list[str]:
+def _figures(
+    out_dir: FilePath, pre, maps, plan, intervals, worst, prefix: str, planar: bool
+) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -117,7 +123,9 @@ def _figures(out_dir: FilePath, pre, maps, plan, intervals, worst, prefix: str, 
         fig, axes = plt.subplots(1, n, figsize=(2.6 * n, 2.8), squeeze=False)
         for j in range(n):
             ax = axes[0, j]
-            ax.fill_between(pre.alpha, intervals[:, j, 0], intervals[:, j, 1], color="0.85", label="FT interval")
+            ax.fill_between(
+                pre.alpha, intervals[:, j, 0], intervals[:, j, 1], color="0.85", label="FT interval"
+            )
             ax.plot(pre.alpha, plan.q[:, j], color="tab:red", lw=1.2, label="plan")
             ax.set_title(f"θ{j + 1}", fontsize=9)
             ax.set_xlabel("α")
@@ -130,10 +138,16 @@ def _figures(out_dir: FilePath, pre, maps, plan, intervals, worst, prefix: str, 
         ft, (j, t), pinv = worst
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
         ft.plot(axes[0])
-        axes[0].set_title(f"planned trajectory, joint {j + 1} fails at t = {t:.2f} s: "
-                          + ("completed" if ft.completed else "lost"), fontsize=9)
+        axes[0].set_title(
+            f"planned trajectory, joint {j + 1} fails at t = {t:.2f} s: "
+            + ("completed" if ft.completed else "lost"),
+            fontsize=9,
+        )
         pinv.plot(axes[1])
-        axes[1].set_title(f"pseudo-inverse, same failure: {'completed' if pinv.completed else 'task lost'}", fontsize=9)
+        axes[1].set_title(
+            f"pseudo-inverse, same failure: {'completed' if pinv.completed else 'task lost'}",
+            fontsize=9,
+        )
         fig.tight_layout()
         names.append(f"{prefix}_recovery.png")
         fig.savefig(out_dir / names[-1], dpi=100, bbox_inches="tight")
@@ -144,16 +158,27 @@ def _figures(out_dir: FilePath, pre, maps, plan, intervals, worst, prefix: str, 
 def _table(summary: dict) -> str:
     rows = [
         ("sheets of the preimage (disjoint manifolds)", summary["sheets"]),
-        ("acceptable fraction of the preimage (all failures)", f"{summary['acceptable_fraction']:.3f}"),
-        ("acceptable fraction per failed joint",
-         ", ".join(f"{v:.3f}" for v in summary["acceptable_fraction_per_joint"])),
+        (
+            "acceptable fraction of the preimage (all failures)",
+            f"{summary['acceptable_fraction']:.3f}",
+        ),
+        (
+            "acceptable fraction per failed joint",
+            ", ".join(f"{v:.3f}" for v in summary["acceptable_fraction_per_joint"]),
+        ),
         ("fault-tolerant trajectory found", summary["ft_trajectory_found"]),
-        ("planned trajectory: completed failure cases",
-         f"{summary['completed_cases']} / {summary['total_cases']}"),
-        ("pseudo-inverse from the same start: failed cases",
-         f"{summary['pinv_failed_cases']} / {summary['total_cases']}"),
+        (
+            "planned trajectory: completed failure cases",
+            f"{summary['completed_cases']} / {summary['total_cases']}",
+        ),
+        (
+            "pseudo-inverse from the same start: failed cases",
+            f"{summary['pinv_failed_cases']} / {summary['total_cases']}",
+        ),
     ]
-    body = "".join(f"<tr><td>{html.escape(str(a))}</td><td>{html.escape(str(b))}</td></tr>" for a, b in rows)
+    body = "".join(
+        f"<tr><td>{html.escape(str(a))}</td><td>{html.escape(str(b))}</td></tr>" for a, b in rows
+    )
     return f"<table><tr><th>quantity</th><th>ours</th></tr>{body}</table>"
 
 
@@ -166,17 +191,23 @@ def reproduce(out_dir, progress=silent_progress, quick: bool = False) -> Section
     n_alpha, n_beta = (40, 72) if quick else (200, 360)
     n_times = 5 if quick else FAILURE_TIMES
     pre, maps, plan, intervals, planar, worst = _study(
-        planar_arm, planar_path, PLANAR_START, n_alpha, n_beta, 2.0, progress, "planar 3R", n_times)
+        planar_arm, planar_path, PLANAR_START, n_alpha, n_beta, 2.0, progress, "planar 3R", n_times
+    )
     figures = _figures(out_dir, pre, maps, plan, intervals, worst, "pk_task_planar", planar=True)
 
     arm = models.rrc_k1207i()
     # the documented start must fall in an acceptable cell, so the spatial grid is not coarsened
     spre, smaps, splan, sintervals, spatial, sworst = _study(
-        arm, spatial_path(), SPATIAL_START, 25, 60, 2.0, progress, "K-1207i pose path", n_times)
-    figures += _figures(out_dir, spre, smaps, splan, sintervals, sworst, "pk_task_spatial", planar=False)
+        arm, spatial_path(), SPATIAL_START, 25, 60, 2.0, progress, "K-1207i pose path", n_times
+    )
+    figures += _figures(
+        out_dir, spre, smaps, splan, sintervals, sworst, "pk_task_spatial", planar=False
+    )
 
     results = {"task": {**planar, "spatial": spatial}}
-    imgs = "".join(f'<figure><img src="{f}" alt="{f}"><figcaption>{f}</figcaption></figure>' for f in figures)
+    imgs = "".join(
+        f'<figure><img src="{f}" alt="{f}"><figcaption>{f}</figcaption></figure>' for f in figures
+    )
     body = f"""
 <p>Planar arm with three unit links; path: the straight segment from (2, 0) to (0, 2), α ∈ [0, 1]
 by arc length; start posture nearest to θ = {PLANAR_START}. β is the normalised arc length along
@@ -191,12 +222,21 @@ plain pseudo-inverse trajectory from the same start.</p>
 <h3>K-1207i, pose path (EM eq. 37 translated by {SPATIAL_SHIFT} m)</h3>{_table(spatial)}
 {imgs}"""
     comparisons = [
-        Comparison("planar: planned trajectory completes every failure case", "yes (claimed)",
-                   f"{planar['completed_cases']}/{planar['total_cases']}"),
-        Comparison("planar: pseudo-inverse fails in at least one case", "yes (argued)",
-                   f"{planar['pinv_failed_cases']}/{planar['total_cases']}"),
-        Comparison("K-1207i: planned trajectory completes every failure case", "—",
-                   f"{spatial['completed_cases']}/{spatial['total_cases']}"),
+        Comparison(
+            "planar: planned trajectory completes every failure case",
+            "yes (claimed)",
+            f"{planar['completed_cases']}/{planar['total_cases']}",
+        ),
+        Comparison(
+            "planar: pseudo-inverse fails in at least one case",
+            "yes (argued)",
+            f"{planar['pinv_failed_cases']}/{planar['total_cases']}",
+        ),
+        Comparison(
+            "K-1207i: planned trajectory completes every failure case",
+            "—",
+            f"{spatial['completed_cases']}/{spatial['total_cases']}",
+        ),
     ]
     return Section(
         key="paredis_khosla",
