@@ -29,10 +29,18 @@ from ._core import (
 from .errors import FaultkinError
 from .ik import IKSolution, ikine
 from .objectives import Objective
+from .path import Path
 from .redundancy import PostureResult, gradient_projection, nullspace, optimize_posture
 from .reliability import k_out_of_n  # also binds faultkin.reliability
 from .robotfile import load, to_toml
 from .self_motion import Branch, Extremes, SelfMotion, extremes, self_motion
+from .task import (
+    acceptability,
+    ft_joint_intervals,
+    plan_fault_tolerant,
+    preimage,
+    simulate,
+)
 from .tolerance import LocalFaultTolerance, RODs, local_fault_tolerance, rods
 from .urdf import load_urdf
 from .workspace import FTWS, ftws, planar_ftws
@@ -57,16 +65,22 @@ __all__ = [
     "JointErrors",
     "Locked",
     "Moments",
+    "Path",
     "Robot",
     "__version__",
     "FTWS",
     "LocalFaultTolerance",
     "RODs",
     "ftws",
-    "k_out_of_n",
     "local_fault_tolerance",
     "planar_ftws",
+    "k_out_of_n",
     "rods",
+    "acceptability",
+    "ft_joint_intervals",
+    "plan_fault_tolerant",
+    "preimage",
+    "simulate",
     "errors",
     "load",
     "load_urdf",

@@ -20,6 +20,7 @@ mod robot;
 mod tolerance;
 mod workspace;
 mod self_motion;
+mod task;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -39,6 +40,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(models::_paredis_5dof, m)?)?;
     m.add_function(wrap_pyfunction!(models::_paredis_8dof, m)?)?;
     m.add_function(wrap_pyfunction!(models::_planar, m)?)?;
+    m.add_function(wrap_pyfunction!(task::_preimage, m)?)?;
+    m.add_function(wrap_pyfunction!(task::_acceptability, m)?)?;
+    m.add_function(wrap_pyfunction!(task::_follow_rod, m)?)?;
+    m.add_function(wrap_pyfunction!(task::_project_to_path, m)?)?;
+    m.add_function(wrap_pyfunction!(task::_simulate, m)?)?;
     m.add_class::<redundancy::PyObjective>()?;
     m.add_function(wrap_pyfunction!(ik::_ikine, m)?)?;
     m.add_function(wrap_pyfunction!(redundancy::nullspace, m)?)?;

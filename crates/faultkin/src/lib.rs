@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod batched;
+pub mod control;
 pub mod error;
 pub mod failure;
 pub mod ik;
@@ -20,6 +21,7 @@ pub mod robot;
 pub mod tolerance;
 pub mod workspace;
 pub mod self_motion;
+pub mod task;
 
 pub use error::{FaultkinError, Result};
 pub use failure::FailureMode;
