@@ -28,8 +28,12 @@ import os
 import statistics
 import time
 
-import faultkin
-import numpy as np
+# numpy's BLAS threads would spin on the same two cores after every baseline call and bill
+# their CPU time to this process; the baselines' small matrix products do not need them.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import faultkin  # noqa: E402
+import numpy as np  # noqa: E402
 
 
 def median_wall_cpu(fn, repeats: int, inner: int = 1) -> tuple[float, float]:

@@ -184,8 +184,11 @@ impl Moments {
     /// unit vector `z` (EM eq. 14 in coordinate-free form).
     #[inline]
     pub fn line_second_moment(&self, a: &Vector3<f64>, z: &Vector3<f64>) -> f64 {
-        let about = self.about(a);
-        about.s.trace() - z.dot(&(about.s * z))
+        // tr(S_a) − z·S_a z with S_a = S − h aᵀ − a hᵀ + m a aᵀ (the moments about a),
+        // expanded so that S_a itself is never formed
+        let (hz, az) = (self.h.dot(z), a.dot(z));
+        self.s.trace() - z.dot(&(self.s * z)) - 2.0 * (self.h.dot(a) - hz * az)
+            + self.m * (a.norm_squared() - az * az)
     }
 }
 
