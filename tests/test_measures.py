@@ -51,7 +51,7 @@ def rules_of(objs):
     return [None if o is None else (o[1], o[2]) for o in objs]
 
 
-def failures(rng, chain, robot):
+def failures(rng, chain):
     """One of each failure mode, with errors large enough that φ's nonlinearity matters."""
     n = chain.n
     q_locked = random_q(rng, chain)
@@ -66,7 +66,7 @@ def failures(rng, chain, robot):
 # EM eq. (1): the point error is how far the point moves
 
 
-@pytest.mark.parametrize(("n", "convention"), CHAINS[::2] + CHAINS[1::5])
+@pytest.mark.parametrize(("n", "convention"), CHAINS[::2] + CHAINS[1::4])
 def test_point_error_is_the_motion_of_the_point(n, convention):
     rng = np.random.default_rng(_stable(("point", n, convention)))
     chain = random_chain(rng, n, convention, prismatic=0.3)
@@ -154,7 +154,7 @@ def test_measures_equal_the_per_object_sum(n, convention):
     )
     M = moments_of(objs)
     q = random_q(rng, chain)
-    for name, failure in failures(rng, chain, robot).items():
+    for name, failure in failures(rng, chain).items():
         for phi in PHIS:
             hat, grad = faultkin.measures_and_gradient(robot, q, failure, M, phi=phi)
             ref = np.zeros(n)
@@ -189,7 +189,7 @@ def test_measures_gradient_matches_finite_differences(n, convention):
         n, convention, _stable(("fd", n, convention)), limits=bool(n % 3)
     )
     M = moments_of(objs)
-    modes = failures(rng, chain, robot)
+    modes = failures(rng, chain)
     g = np.asarray(modes["free"].gravity)
     q = smooth_free_swing_q(rng, chain, robot, g)
     for name, failure in modes.items():
@@ -207,7 +207,7 @@ def test_measures_gradient_matches_finite_differences(n, convention):
 @pytest.mark.parametrize(("n", "convention"), CHAINS[::3])
 def test_object_measure_gradient_matches_finite_differences(n, convention):
     rng, chain, robot, objs = random_setup(n, convention, _stable(("ofd", n, convention)), empty=0)
-    modes = failures(rng, chain, robot)
+    modes = failures(rng, chain)
     q = smooth_free_swing_q(rng, chain, robot, np.asarray(modes["free"].gravity))
     pairs = {(i, k) for i in range(n) for k in range(i, n)}
     pairs = sorted(pairs)[:: max(1, len(pairs) // 8)]
