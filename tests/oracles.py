@@ -326,7 +326,13 @@ def free_swing(chain: Chain, q, i: int, gravity) -> float:
         if abs(gz) < 1e-12:
             return 0.0
         return float((hi if gz > 0 else lo) - q[i])
-    t = _argmin_on_circle(lambda ts: outboard_heights(chain, sweep(q, i, ts), i, g))
+    def heights(ts):
+        return outboard_heights(chain, sweep(q, i, ts), i, g)
+
+    scan = heights(np.linspace(-np.pi, np.pi, 64))
+    if np.ptp(scan) <= 1e-12 * np.linalg.norm(g):
+        return 0.0  # the potential is flat (centre of mass on the axis or gravity along it)
+    t = _argmin_on_circle(heights)
     if t > 0 and q[i] + t > hi:
         return float(hi - q[i])
     if t < 0 and q[i] + t < lo:

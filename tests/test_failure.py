@@ -5,6 +5,7 @@ import faultkin
 import numpy as np
 import pytest
 from oracles import (
+    Chain,
     central_jacobian,
     free_swing,
     outboard_heights,
@@ -159,3 +160,16 @@ def test_locked_calibration_and_given_errors():
     given = faultkin.JointErrors(E, J)
     np.testing.assert_allclose(given.errors(robot, Q), E)
     np.testing.assert_allclose(given.error_jacobian(robot, Q), J)
+
+
+def test_k1207i_free_swing_against_brute_force():
+    """The paper's arm with its Table II limits (some wider than a turn) and Table III masses."""
+    robot = faultkin.models.rrc_k1207i()
+    dh = robot.dh[1]
+    chain = Chain(rows=dh, types="R" * 7, masses=robot.masses, coms=robot.coms, qlim=robot.qlim)
+    rng = np.random.default_rng(31)
+    for g in ((0, 0, -9.81), (-9.81, 0, 0)):
+        for _ in range(3):
+            q = rng.uniform(robot.qlim[0] + 0.05, robot.qlim[1] - 0.05)
+            e = faultkin.FreeSwinging(g).errors(robot, q)
+            np.testing.assert_allclose(e, [free_swing(chain, q, i, g) for i in range(7)], atol=2e-6)
