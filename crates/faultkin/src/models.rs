@@ -1,5 +1,9 @@
 //! Built-in robots of the papers.
 
+// The tables are kept exactly as printed (1.5708 for π/2, 3.1410 and 6.28 for limits): the
+// reproductions are of those robots, not of rounded-up ones.
+#![allow(clippy::approx_constant)]
+
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{Matrix3, Vector3};
