@@ -190,7 +190,8 @@ impl OutboardComs {
 
     /// Centre of mass of links `k..n`, or `None` when they carry no mass.
     pub fn com(&self, k: usize) -> Option<Vector3<f64>> {
-        (self.mass[k] > 0.0).then(|| self.moment[k] / self.mass[k])
+        // one division instead of three: this runs for every joint of every configuration
+        (self.mass[k] > 0.0).then(|| self.moment[k] * (1.0 / self.mass[k]))
     }
 }
 
