@@ -321,7 +321,10 @@ impl Tracer<'_> {
                 if outside {
                     match self.limit_end(&q, &y) {
                         Some((z, k)) => {
-                            pts.extend_from_slice(&z);
+                            // a walk that starts on the limit ends where it starts
+                            if distance(&z, &q, &self.per) > 1e-12 {
+                                pts.extend_from_slice(&z);
+                            }
                             return Ok((pts, BranchEnd::Limit(k)));
                         }
                         None => {
