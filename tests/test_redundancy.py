@@ -8,7 +8,7 @@ from __future__ import annotations
 import faultkin
 import numpy as np
 import pytest
-from faultkin.errors import DimensionError, InvalidArgumentError
+from faultkin.errors import DimensionError, InvalidArgumentError, NotConvergedError
 from oracles import central_jacobian
 
 POSE_37 = np.array([[0, 0, -1, -0.25], [0, 1, 0, -0.60], [1, 0, 0, 0], [0, 0, 0, 1.0]])
@@ -226,5 +226,9 @@ def test_optimizer_bad_input():
         faultkin.optimize_posture(faultkin.models.planar([1.0] * 7), q0, obj)
     with pytest.raises(ZeroDivisionError):
         faultkin.optimize_posture(robot, q0, lambda q: 1 / 0)
+    far = POSE_37.copy()
+    far[:3, 3] = (4.0, 0.0, 0.0)  # out of reach: q0 cannot be brought onto its manifold
+    with pytest.raises(NotConvergedError):
+        faultkin.optimize_posture(robot, q0, obj, T=far)
     with pytest.raises(InvalidArgumentError, match="link index 9"):
         faultkin.objectives.object_measure(robot, 1, 9, _l_object(), faultkin.Calibration(0.1))

@@ -330,9 +330,9 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     comparisons.append(Comparison("V.A joint 6: worst/best o_6", "changes very little",
                                   joints["6"]["ratio"], "text"))
     comparisons += [
-        Comparison("V.B best ô_1 (m⁵)", PAPER_B["best"], ex_b.best.value,
+        Comparison("V.B best ô_1 (m²)", PAPER_B["best"], ex_b.best.value,
                    "paper: CAD link models; ours: r = 0.05 m cylinders"),
-        Comparison("V.B worst ô_1 (m⁵)", PAPER_B["worst"], ex_b.worst.value,
+        Comparison("V.B worst ô_1 (m²)", PAPER_B["worst"], ex_b.worst.value,
                    "paper: CAD link models; ours: r = 0.05 m cylinders"),
         Comparison("V.B worst/best ô_1", PAPER_B["ratio"], ex_b.ratio, ""),
     ]
@@ -358,11 +358,13 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
         "joint whose range exceeds one turn are distinct joint-space configurations of the same "
         f"physical posture. The whole study took {t_study:.2f} s.</p>",
         "<h3>A. Single object, calibration error 0.1 rad (Figs. 5–6)</h3>",
+        "<p>Units: with ρ = 1 m⁻³ a measure is in m², the squared distance that would move a "
+        "1 m³ cube by as much (the paper's reading of ô_1 in V.B).</p>",
         "<p>L object: a column of three 0.06 m cubes (x, y ∈ [−0.03, 0.03], z ∈ [0.10, 0.28]) and "
         "a foot cube (x ∈ [0.03, 0.09], y ∈ [−0.03, 0.03], z ∈ [0.22, 0.28]) in frame 7, ρ = 1 "
         "m⁻³, Euclidean point error (eq. 3). The paper does not fully specify its L, so the "
         "ratios may differ from its figures.</p>",
-        _table(["joint", "best o_i (m⁵)", "worst o_i (m⁵)", "worst/best", "paper"], rows_a),
+        _table(["joint", "best o_i (m²)", "worst o_i (m²)", "worst/best", "paper"], rows_a),
         f'<img src="{figures[0]}" alt="best and worst configurations for joints 2 to 5">',
         "<h3>B. Multi-object, free-swinging joint 1 (Fig. 7)</h3>",
         "<p>Gravity (−9.81, 0, 0) m/s² in the base frame (our choice: the paper does not state "
@@ -386,10 +388,11 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
             "<p>Tool pose of the ready configuration q = (0, −π/4, 0, −3π/4, 0, π/2, π/4), "
             "gravity (0, 0, −9.81), collision meshes at ρ = 1 m⁻³, path-length error; "
             f"{panda['branches']} branches, {panda['points']} configurations. A best of 0 "
-            "means a posture with no gravity torque about that joint (its axis vertical, or the "
-            "outboard centre of mass already below it): no swing, no error.</p>"
+            "means a posture where the failed joint does not move: no gravity torque about it "
+            "(its axis vertical, or the outboard centre of mass already below it), or it rests on "
+            "a limit that gravity presses it against.</p>"
         )
-        body.append(_table(["joint", "best ô_i (m⁵)", "worst ô_i (m⁵)", "worst/best"], rows_d))
+        body.append(_table(["joint", "best ô_i (m²)", "worst ô_i (m²)", "worst/best"], rows_d))
 
     return Section(
         key="english_maciejewski",
