@@ -85,11 +85,19 @@ def self_motion(
     configurations when the range allows both); revolute joints without limits (or with
     ``qlim=False``) wrap.
 
-    Example::
+    ``max_points`` caps the points of one branch. Branch copies shifted by 2π in a joint whose
+    range exceeds a turn are traced too (seeded from the shifted points of traced branches).
+
+    Example (EM eq. 37)::
 
         >>> robot = faultkin.models.rrc_k1207i()
-        >>> branches = faultkin.self_motion(robot, T)
-        >>> [b.shape for b in branches], [b.closed for b in branches]
+        >>> T = [[0, 0, -1, -0.25], [0, 1, 0, -0.60], [1, 0, 0, 0], [0, 0, 0, 1]]
+        >>> branches = faultkin.self_motion(robot, T, step=0.01)
+        >>> len(branches), branches[0].shape[1], branches[0].ends[0]
+        (14, 7, 'limit 2')
+        >>> obj = faultkin.objectives.object_measure(robot, 4, 6, faultkin.Moments.box(
+        ...     (0.06, 0.06, 0.18), (0, 0, 0.19)), faultkin.Calibration(0.1))
+        >>> ex = faultkin.extremes(branches, obj)  # ex.best.q, ex.worst.value, ex.ratio
     """
     raw = _core._self_motion(
         robot, T, task, float(step), seeds, bool(qlim), int(seed), int(max_points)
