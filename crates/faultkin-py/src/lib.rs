@@ -68,6 +68,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(workspace::_planar_ftws_intervals, m)?)?;
     m.add_function(wrap_pyfunction!(workspace::_reach_bound, m)?)?;
     m.add_function(wrap_pyfunction!(workspace::_ftws_points, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace::_rod_trials, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -128,3 +128,37 @@ pub fn _ftws_points(
     let r = detached(py, || ws::ftws_points(&rob, &pts.data, &opts, &report))?;
     Ok((r.status, r.tolerance, r.rods))
 }
+
+/// Single-ROD reach trials (see `faultkin::workspace::rod_trials`); `targets` (T, 4, 4).
+#[pyfunction]
+pub fn _rod_trials(
+    py: Python<'_>,
+    robot: PyRef<'_, PyRobot>,
+    failed: Vec<Vec<usize>>,
+    frozen: Vec<f64>,
+    targets: &Bound<'_, PyAny>,
+    rows: Vec<usize>,
+    tol: f64,
+    restarts: usize,
+    seed: u64,
+) -> PyResult<Vec<bool>> {
+    let t = FloatArray::extract(py, targets, "targets")?;
+    if t.shape.len() != 3 || t.shape[1] != 4 || t.shape[2] != 4 {
+        return Err(dimension(
+            py,
+            format!("targets: expected shape (T, 4, 4), got {}", t.shape_str()),
+        ));
+    }
+    let mut poses = Vec::with_capacity(t.shape[0]);
+    for (i, c) in t.data.chunks(16).enumerate() {
+        poses.push(crate::convert::transform_from_rows(
+            py,
+            c,
+            &format!("targets[{i}]"),
+        )?);
+    }
+    let rob = robot.inner.clone();
+    detached(py, || {
+        ws::rod_trials(&rob, &failed, &frozen, &poses, &rows, tol, restarts, seed)
+    })
+}

@@ -9,10 +9,12 @@
 //! (ρ, h) = (distance from the axis, height along it) of its points. Profiles nest: the profile
 //! of the chain from free joint `f_i` is the image, under `(ρ, h)` about axis `f_i`, of the solid
 //! of revolution of the profile from the next free joint `f_{i+1}`, carried through the fixed
-//! placements and frozen joints between them. Each ROD's profile about its second free joint is
-//! therefore built by sweeping 2-D grids (cell size δ), never by sampling its joint space; a
-//! point `p` is then tested by scanning the circle of `p` about the ROD's first free axis
-//! (angular step ≤ δ/ρ) for a cell of that profile. Every sweep keeps two bounds:
+//! placements and frozen joints between them. Each ROD's profile is therefore built by sweeping
+//! 2-D grids (cell size δ), never by sampling its joint space. When no failed joint precedes the
+//! ROD's first free joint, that joint's axis is fixed and a point is tested by one lookup of its
+//! (ρ, h) in the profile about it; otherwise the profile is built about the second free axis and
+//! a point `p` is tested by scanning the circle of `p` about the first free axis (angular step
+//! ≤ δ/ρ, starting where the previous ROD hit) for a cell of that profile. Every sweep keeps two bounds:
 //! * `e_in`: a marked cell's centre is within `e_in` of a true profile point (δ/√2 per level);
 //! * `e_out`: every true profile point is within `e_out` of a marked centre (δ/2 + δ/√2 per
 //!   level: the chord between swept angles and the cell quantisation).
@@ -327,12 +329,15 @@ struct Profile {
     /// Cells whose centre lies within `dilation` of a marked centre.
     dilated: Grid,
     e_in: f64,
+    e_out: f64,
+    /// Bound on the distance of its points from the axis origin.
+    reach: f64,
 }
 
 impl Profile {
     /// Builds the grids from the marked cells of a full grid, shrinking them to the bounding box
     /// of the marked cells plus the dilation margin.
-    fn from_full(full: &Grid, e_in: f64, dilation: f64) -> Self {
+    fn from_full(full: &Grid, e_in: f64, e_out: f64, reach: f64, dilation: f64) -> Self {
         let delta = full.delta;
         let margin = (dilation / delta).ceil() as usize + 1;
         let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
@@ -348,6 +353,8 @@ impl Profile {
                 marked: empty.clone(),
                 dilated: empty,
                 e_in,
+                e_out,
+                reach,
             };
         }
         let gi0 = (full.i0 + imin).saturating_sub(margin);
@@ -377,6 +384,8 @@ impl Profile {
             marked,
             dilated,
             e_in,
+            e_out,
+            reach,
         }
     }
 }
@@ -387,6 +396,71 @@ fn full_grid(delta: f64, reach: f64) -> Grid {
     // Rows are centred on multiples of δ, so a planar chain's h = 0 is a row centre.
     let half = (reach / delta).ceil() as usize + 2;
     Grid::new(delta, -(half as f64 + 0.5) * delta, 0, ni, 2 * half + 1)
+}
+
+/// The profile coordinates `(ρ, h)` about the unit axis `a` of the circle
+/// `y(ψ) = U cos ψ + V sin ψ + W` (U ⊥ V, |U| = |V|), evaluated without forming `y`:
+/// `h = a·y` and `ρ² = |y|² − h²` with `|y|² = |U|² + |W|² + 2 (U·W) cos ψ + 2 (V·W) sin ψ`.
+struct CircleMap {
+    hc: f64,
+    hs: f64,
+    h0: f64,
+    nc: f64,
+    ns: f64,
+    n0: f64,
+}
+
+impl CircleMap {
+    fn new(a: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>, w: &Vector3<f64>) -> Self {
+        Self {
+            hc: a.dot(u),
+            hs: a.dot(v),
+            h0: a.dot(w),
+            nc: 2.0 * u.dot(w),
+            ns: 2.0 * v.dot(w),
+            n0: u.norm_squared() + w.norm_squared(),
+        }
+    }
+
+    #[inline]
+    fn eval(&self, cs: f64, sn: f64) -> (f64, f64) {
+        let h = self.hc * cs + self.hs * sn + self.h0;
+        let n2 = self.nc * cs + self.ns * sn + self.n0;
+        ((n2 - h * h).max(0.0).sqrt(), h)
+    }
+}
+
+/// One sweep: the profile about axis `a` (unit, in the frame after joint `f_i`'s motion) of the
+/// solid of revolution about `a_next` of the marked cells of `src`, carried by `g` (joint
+/// `f_{i+1}`'s frame in that frame). Returns a full grid covering radius `reach`.
+fn sweep(
+    src: &Grid,
+    a: &Vector3<f64>,
+    a_next: &Vector3<f64>,
+    g: &IsometryMatrix3<f64>,
+    delta: f64,
+    reach: f64,
+) -> Grid {
+    let mut next = full_grid(delta, reach);
+    let (u, v) = axis_frame(a_next);
+    let gr = g.rotation.matrix();
+    let (gu, gv, ga, gt) = (gr * u, gr * v, gr * a_next, g.translation.vector);
+    let cells: Vec<(usize, usize)> = src.centres().collect();
+    for (ci, cj) in cells {
+        let (rho, h) = src.centre(ci, cj);
+        let map = CircleMap::new(a, &(gu * rho), &(gv * rho), &(ga * h + gt));
+        let count = ((2.0 * PI * rho / delta).ceil() as usize).max(1);
+        let (ds, dc) = (2.0 * PI / count as f64).sin_cos();
+        let (mut sn, mut cs) = (0.0f64, 1.0f64);
+        for _ in 0..count {
+            let (r2, h2) = map.eval(cs, sn);
+            if let Some(idx) = next.index(r2, h2) {
+                next.set(idx);
+            }
+            (sn, cs) = (sn * dc + cs * ds, cs * dc - sn * ds);
+        }
+    }
+    next
 }
 
 /// Profile about the axis of free joint `free[level]` of the chain with frozen values `q`,
@@ -408,37 +482,50 @@ fn build_profile(robot: &Robot, free: &[usize], level: usize, q: &[f64], delta: 
         let (fi, fnext) = (free[i], free[i + 1]);
         let a = robot.joints[fi].axis.into_inner();
         let a_next = robot.joints[fnext].axis.into_inner();
-        let (u, v) = axis_frame(&a_next);
         let g = between(robot, fi, fnext, q);
         let reach = g.translation.vector.norm() + reach_last + delta;
-        let mut next = full_grid(delta, reach);
-        for (ci, cj) in grid.centres().collect::<Vec<_>>() {
-            let (rho, h) = grid.centre(ci, cj);
-            let count = ((2.0 * PI * rho / delta).ceil() as usize).max(1);
-            let step = 2.0 * PI / count as f64;
-            for s in 0..count {
-                let (sn, cs) = (s as f64 * step).sin_cos();
-                let x = u * (rho * cs) + v * (rho * sn) + a_next * h;
-                let y = g.transform_point(&Point3::from(x)).coords;
-                let (r2, h2) = rho_h(&a, &y);
-                if let Some(idx) = next.index(r2, h2) {
-                    next.set(idx);
-                }
-            }
-        }
-        grid = next;
+        grid = sweep(&grid, &a, &a_next, &g, delta, reach);
         reach_last = reach;
         e_in += delta * SQRT_HALF;
         e_out += delta * 0.5 + delta * SQRT_HALF;
     }
     let dilation = e_out + delta * 0.5 + delta * SQRT_HALF;
-    Profile::from_full(&grid, e_in, dilation)
+    Profile::from_full(&grid, e_in, e_out, reach_last, dilation)
+}
+
+/// The profile one level further in (about `free[0]` from one about `free[1]`), the joints
+/// between them at `q`.
+fn extend_profile(robot: &Robot, free: &[usize], src: &Profile, q: &[f64], delta: f64) -> Profile {
+    let a = robot.joints[free[0]].axis.into_inner();
+    let a_next = robot.joints[free[1]].axis.into_inner();
+    let g = between(robot, free[0], free[1], q);
+    let reach = g.translation.vector.norm() + src.reach + delta;
+    let grid = sweep(&src.marked, &a, &a_next, &g, delta, reach);
+    let e_in = src.e_in + delta * SQRT_HALF;
+    let e_out = src.e_out + delta * 0.5 + delta * SQRT_HALF;
+    Profile::from_full(
+        &grid,
+        e_in,
+        e_out,
+        reach,
+        e_out + delta * 0.5 + delta * SQRT_HALF,
+    )
+}
+
+/// Rough cost (inner-loop steps) of sweeping `p` once.
+fn sweep_cost(p: &Profile, delta: f64) -> f64 {
+    p.marked
+        .centres()
+        .map(|(i, j)| (2.0 * PI * p.marked.centre(i, j).0 / delta).ceil().max(1.0))
+        .sum()
 }
 
 /// One failure set and its sampled RODs, sweep method. A ROD is one choice of prefix, middle
 /// and tail sample; the profile depends only on the tail, so it is built once per tail sample.
 struct SweepFamily {
     free: Vec<usize>,
+    /// Profiles are about the first free axis and points are looked up directly.
+    direct: bool,
     /// World-to-(first free joint frame) transforms, one per sample of the failed joints before
     /// the first free joint.
     prefix_inv: Vec<IsometryMatrix3<f64>>,
@@ -446,8 +533,9 @@ struct SweepFamily {
     /// joint's frame, one per sample of the failed joints between them (identity when only one
     /// joint is free).
     mid_inv: Vec<IsometryMatrix3<f64>>,
-    /// Profiles about the second free axis (the first when only one joint is free), one per
-    /// sample of the failed joints after the second free joint.
+    /// Direct families: profiles about the first free axis, one per sample of all failed
+    /// joints. Otherwise: profiles about the second free axis, one per sample of the failed
+    /// joints after the second free joint.
     profiles: Vec<Profile>,
     tolerance: f64,
 }
@@ -458,7 +546,7 @@ impl SweepFamily {
     }
 }
 
-fn sweep_families(robot: &Robot, opts: &FtwsOptions) -> Result<Vec<SweepFamily>> {
+fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<Vec<SweepFamily>> {
     let n = robot.n();
     let delta = opts.profile_step;
     let mut fams = Vec::new();
@@ -501,24 +589,41 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions) -> Result<Vec<SweepFamily>>
             .iter()
             .map(|q| joint_frame(robot, f1, q).inverse())
             .collect();
-        let mid_inv: Vec<IsometryMatrix3<f64>> = combos(n, &mid, &s_mid)
-            .iter()
-            .map(|q| {
-                if free.len() >= 2 {
-                    between(robot, f1, f2, q).inverse()
-                } else {
-                    IsometryMatrix3::identity()
-                }
-            })
-            .collect();
+        // Profiles about the second free axis, one per tail sample.
         let level = if free.len() >= 2 { 1 } else { 0 };
-        let profiles: Vec<Profile> = combos(n, &tail, &s_tail)
+        let tails: Vec<Profile> = combos(n, &tail, &s_tail)
             .par_iter()
             .map(|q| build_profile(robot, &free, level, q, delta))
             .collect();
+        let mid_q = combos(n, &mid, &s_mid);
+        // With no failed joint before the first free one, every ROD's workspace is a solid of
+        // revolution about that (fixed) axis: when one more sweep per ROD costs less than
+        // scanning every point's circle, build the profiles about it and look points up directly.
+        let rods = (mid_q.len() * tails.len()) as f64;
+        let sweep_total: f64 =
+            mid_q.len() as f64 * tails.iter().map(|p| sweep_cost(p, delta)).sum::<f64>();
+        let scan_total = npoints as f64 * rods * 64.0;
+        let direct = free.len() == 1 || (pre.is_empty() && sweep_total < scan_total);
+        let (mid_inv, profiles): (Vec<IsometryMatrix3<f64>>, Vec<Profile>) = if free.len() == 1 {
+            (vec![IsometryMatrix3::identity()], tails)
+        } else if direct {
+            let profiles = mid_q
+                .par_iter()
+                .flat_map_iter(|qm| tails.iter().enumerate().map(move |(ti, t)| (qm, ti, t)))
+                .map(|(qm, _, t)| extend_profile(robot, &free, t, qm, delta))
+                .collect();
+            (vec![IsometryMatrix3::identity()], profiles)
+        } else {
+            let mid_inv = mid_q
+                .iter()
+                .map(|q| between(robot, f1, f2, q).inverse())
+                .collect();
+            (mid_inv, tails)
+        };
         let e_in = profiles.iter().map(|p| p.e_in).fold(0.0, f64::max);
         fams.push(SweepFamily {
             free,
+            direct,
             prefix_inv,
             mid_inv,
             profiles,
@@ -542,7 +647,7 @@ fn sweep_query(
 ) -> i8 {
     let y = pre.transform_point(p).coords;
     let a = robot.joints[fam.free[0]].axis.into_inner();
-    if fam.free.len() == 1 {
+    if fam.direct {
         let (rho, h) = rho_h(&a, &y);
         return if prof.marked.contains(rho, h) {
             INSIDE
@@ -556,6 +661,15 @@ fn sweep_query(
     let (u, v) = axis_frame(&a);
     let h = a.dot(&y);
     let rho = (y - a * h).norm();
+    // The scanned circle c(ψ) = h a + ρ (u cos ψ + v sin ψ), carried by ginv, in profile
+    // coordinates about the second free axis.
+    let gr = ginv.rotation.matrix();
+    let map = CircleMap::new(
+        &a2,
+        &(gr * u * rho),
+        &(gr * v * rho),
+        &(gr * a * h + ginv.translation.vector),
+    );
     let count = ((2.0 * PI * rho / delta).ceil() as usize).max(1);
     let step = 2.0 * PI / count as f64;
     let start = ((*warm / step).round() as i64).rem_euclid(count as i64) as usize;
@@ -568,9 +682,7 @@ fn sweep_query(
             start + count - off
         } % count;
         let (sn, cs) = (s as f64 * step).sin_cos();
-        let c = u * (rho * cs) + v * (rho * sn) + a * h;
-        let z = ginv.transform_point(&Point3::from(c)).coords;
-        let (r2, h2) = rho_h(&a2, &z);
+        let (r2, h2) = map.eval(cs, sn);
         if let Some(idx) = prof.dilated.index(r2, h2) {
             if prof.dilated.get(idx) {
                 possible = true;
@@ -813,7 +925,7 @@ fn ftws_points_in_pool(
     let base = robot.base.translation.vector;
     match opts.method {
         Method::Sweep => {
-            let fams = sweep_families(robot, opts)?;
+            let fams = sweep_families(robot, opts, total)?;
             let rods = fams.iter().map(SweepFamily::rods).sum();
             let tolerance = fams.iter().map(|f| f.tolerance).fold(0.0, f64::max);
             let delta = opts.profile_step;
@@ -949,7 +1061,7 @@ fn ftws_points_in_pool(
 /// Count of marked profile cells of every sampled ROD (diagnostics and tests).
 pub fn profile_cells(robot: &Robot, opts: &FtwsOptions) -> Result<usize> {
     check_options(robot, opts)?;
-    let fams = sweep_families(robot, opts)?;
+    let fams = sweep_families(robot, opts, 1)?;
     Ok(fams
         .iter()
         .flat_map(|f| f.profiles.iter())
@@ -1066,6 +1178,63 @@ pub fn planar_ftws_intervals(lengths: &[f64], k: usize) -> Result<Vec<(f64, f64)
         }
     }
     Ok(allowed)
+}
+
+/// Monte Carlo trials of single RODs: for each trial t, joints `failed[t]` frozen at
+/// `frozen[t]` (the other joints free, starting from `start[t]`), whether the ROD reaches the
+/// pose `targets[t]` on the task `rows` within `tol` (damped least squares with `restarts`
+/// seeded restarts). `start` and `frozen` hold n values per trial (the failed joints' entries of
+/// `start` are ignored). Returns one flag per trial; parallel over trials.
+pub fn rod_trials(
+    robot: &Robot,
+    failed: &[Vec<usize>],
+    frozen: &[f64],
+    targets: &[IsometryMatrix3<f64>],
+    rows: &[usize],
+    tol: f64,
+    restarts: usize,
+    seed: u64,
+) -> Result<Vec<bool>> {
+    let n = robot.n();
+    let t = targets.len();
+    if failed.len() != t || frozen.len() != t * n {
+        return Err(FaultkinError::dimension(
+            "trials",
+            format!("{t} failure sets and {t} x {n} frozen values"),
+            format!("{} failure sets and {} values", failed.len(), frozen.len()),
+        ));
+    }
+    check_finite("frozen", frozen)?;
+    crate::tolerance::check_rows(rows)?;
+    for (i, set) in failed.iter().enumerate() {
+        if let Some(&j) = set.iter().find(|&&j| j >= n) {
+            return Err(FaultkinError::invalid(format!(
+                "failed[{i}] names joint {j}, but the robot has joints 0..{}",
+                n - 1
+            )));
+        }
+    }
+    Ok((0..t)
+        .into_par_iter()
+        .map(|i| {
+            let free: Vec<usize> = (0..n).filter(|j| !failed[i].contains(j)).collect();
+            let mut q = frozen[i * n..(i + 1) * n].to_vec();
+            let p = targets[i].translation.vector;
+            let r = targets[i].rotation;
+            rod_reaches(
+                robot,
+                &free,
+                &mut q,
+                &p,
+                &r,
+                rows,
+                false,
+                tol,
+                restarts,
+                seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            )
+        })
+        .collect())
 }
 
 #[cfg(test)]
