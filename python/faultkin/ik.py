@@ -49,6 +49,9 @@ def ikine(
 
     - ``q0``: start, (n,) or (N, n); default the middle of the joint ranges.
     - ``task``: "pose" (6 rows), "position" (3 rows) or row indices of ``[vx, vy, vz, wx, wy, wz]``.
+      Any subset of the position rows is exact; a strict subset of the orientation rows
+      constrains those components of the world-frame rotation-vector error, which is only
+      integrable while the free rotation stays small (Newton then converges linearly).
     - ``locked``: joint indices held at their ``q0`` value (the arm after a locking failure).
     - ``qlim``: keep every joint inside ``robot.qlim``.
     - ``tol``: success when ‖e‖ ≤ tol; ``max_iter`` iterations per attempt; ``restarts`` random

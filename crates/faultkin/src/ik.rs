@@ -29,7 +29,10 @@ impl Task {
         rows: [true, true, true, false, false, false],
     };
 
-    /// A task from row indices into `[vx, vy, vz, ωx, ωy, ωz]` (each 0..5, no repeats).
+    /// A task from row indices into `[vx, vy, vz, ωx, ωy, ωz]` (each 0..5, no repeats). Subsets
+    /// of the position rows are exact; a strict subset of the orientation rows constrains those
+    /// components of the rotation-vector error `log(R* Rᵀ)`, which the Jacobian's ω rows match
+    /// only to first order in the free rotation.
     pub fn from_rows(rows: &[usize]) -> Result<Self> {
         let mut mask = [false; 6];
         for &r in rows {
