@@ -405,8 +405,13 @@ def scaling_table(sizes, budget: float):
         )
     # The gradient's per-joint O(n) work (kinematics, moments) is dearer than its per-pair
     # O(n²) work, so the exponent nears 2 only slowly; a two-term fit shows the split.
-    n_arr = np.asarray(sizes, float)
-    (a, b), *_ = np.linalg.lstsq(np.column_stack([n_arr, n_arr**2]), np.asarray(t_grad), rcond=None)
+    # Fitted in relative terms (each row divided by its time) so small n weigh as much as
+    # large n, and with a ≥ 0: noise must not buy a negative linear term.
+    n_arr, t_arr = np.asarray(sizes, float), np.asarray(t_grad)
+    basis = np.column_stack([n_arr, n_arr**2]) / t_arr[:, None]
+    (a, b), *_ = np.linalg.lstsq(basis, np.ones_like(t_arr), rcond=None)
+    if a < 0:
+        a, b = 0.0, float(np.sum(t_arr * n_arr**2) / np.sum(n_arr**4))
     share = b * n_arr[-1] ** 2 / (a * n_arr[-1] + b * n_arr[-1] ** 2)
     print(
         f"   ∇ô ≈ {a * 1e9:.1f} ns·n + {b * 1e9:.2f} ns·n² per configuration; the n² term is "
