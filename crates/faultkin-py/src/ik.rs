@@ -84,13 +84,15 @@ pub fn _ikine<'py>(
             match a.shape.as_slice() {
                 [m] if *m == n => a.data,
                 [k, m] if *m == n && *k == rows => a.data,
-                _ => return Err(dimension(
-                    py,
-                    format!(
+                _ => {
+                    return Err(dimension(
+                        py,
+                        format!(
                         "q0: expected shape ({n},) or ({rows}, {n}) (one start per target), got {}",
                         a.shape_str()
                     ),
-                )),
+                    ))
+                }
             }
         }
     };
