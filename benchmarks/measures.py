@@ -13,12 +13,15 @@ run in the same process:
 
 A scaling table from n = 4 to n = 64 then shows ô growing linearly with n and its gradient
 quadratically (EM section IV), with the fitted exponents. Every figure is a median of repeats.
+The core's figures are given in wall-clock time and in CPU time (all threads): on a machine
+shared with other work the CPU time spread over the cores is what an idle machine would give.
 
     python benchmarks/measures.py            # N = 10^5
     python benchmarks/measures.py --quick    # smaller batches, for a smoke run
 
-Use a release build for figures (``maturin develop --release``); FAULTKIN_THREADS=k sets the
-core's thread count (default: all cores).
+Use a release build for figures (``maturin develop --release``, or ``maturin build --release``
+and put the installed wheel first on PYTHONPATH); FAULTKIN_THREADS=k sets the core's thread
+count (default: all cores).
 """
 
 from __future__ import annotations
@@ -252,7 +255,9 @@ def rate(seconds_per_config: float) -> str:
 
 
 def subject_table(name, robot, objects, N, repeats, phi="path"):
-    """Single-call and batched figures for one robot; returns the core's batched rates."""
+    """Prints the single-call and batched figures for one robot; returns the core's figures
+    for the targets (the slower of the locked and free-swinging failures), in wall-clock and in
+    CPU time."""
     q_locked = configurations(robot, 1, 99)[0]
     locked = faultkin.Locked(q_locked)
     free = faultkin.FreeSwinging((0.0, 0.0, -9.81))
