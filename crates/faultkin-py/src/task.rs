@@ -37,7 +37,10 @@ fn matrix(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, cols: usize) -> Py
     }
 }
 
-/// Preimage sheets of a sampled path: list of (thetas (N, n_beta, n), valid (N, n_beta), closed).
+/// One preimage sheet for Python: (thetas (N, n_beta, n), valid (N, n_beta), closed).
+type SheetArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, bool);
+
+/// Preimage sheets of a sampled path, one [`SheetArrays`] per manifold.
 #[pyfunction]
 #[pyo3(signature = (robot, samples, task_rows, n_beta, seeds, step = 0.02, qlim = false))]
 pub fn _preimage<'py>(
@@ -49,7 +52,7 @@ pub fn _preimage<'py>(
     seeds: &Bound<'py, PyAny>,
     step: f64,
     qlim: bool,
-) -> PyResult<Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>, bool)>> {
+) -> PyResult<Vec<SheetArrays<'py>>> {
     let r = &robot.inner;
     let n = r.n();
     let t = targets(py, samples)?;
