@@ -10,8 +10,8 @@ Discretisation (documented, all adjustable):
 
 * ``frozen_step`` (rad, default 5 degrees): the frozen values of each failed joint are sampled
   with this step over the full turn (or the joint's range with ``qlim=True``);
-* ``profile_step`` (m, default half the grid spacing): the cell size of the revolution profiles
-  of the sweep method.
+* ``profile_step`` (m, default a quarter of the grid spacing): the cell size of the revolution
+  profiles of the sweep method.
 
 An *inside* cell centre is reached by every sampled ROD within ``profile``-level error, so by
 every ROD at every frozen value within ``FTWS.tolerance``; an *outside* one is certainly missed by
@@ -103,9 +103,12 @@ class FTWS:
     ``world_points`` (M, 3) in the world frame); ``status`` (M,): 1 inside, 0 outside, -1
     uncertain; ``inside`` / ``uncertain`` (M,) booleans; ``shape``: the grid's shape (points are
     in C order over it); ``measure``: area (plane) or volume of the FTWS, counting uncertain cells
-    half; ``error``: an estimate of its error (half the uncertain cells plus half the cells on the
-    classified boundary); ``tolerance``: inside points are reached by every ROD at every frozen
-    value within this distance (m)."""
+    half; ``error``: an estimate of its error (half the uncertain cells, plus one layer of
+    boundary cells times (1/2 + reach_tolerance / spacing): inside cells may lie up to
+    ``reach_tolerance`` beyond the true boundary, so ``measure`` tends to be high by up to
+    about that); ``tolerance``: inside points are reached by every ROD at every frozen value
+    within this distance (m); ``reach_tolerance``: its part due to the profile grids (the sampled
+    RODs reach inside points within it; the rest bounds the effect of the frozen-value step)."""
 
     points: np.ndarray
     world_points: np.ndarray
@@ -116,6 +119,7 @@ class FTWS:
     measure: float | None
     error: float | None
     tolerance: float
+    reach_tolerance: float
     rods: int
     k: int
     task: Any
@@ -148,6 +152,7 @@ class FTWS:
             "measure": self.measure,
             "error": self.error,
             "tolerance": self.tolerance,
+            "reach_tolerance": self.reach_tolerance,
             "rods": self.rods,
             "inside": int(self.inside.sum()),
             "uncertain": int(self.uncertain.sum()),
@@ -250,17 +255,15 @@ class _Bar:
         sys.stderr.flush()
 
 
-def _edge_cells(status: np.ndarray, shape: tuple[int, ...]) -> int:
-    g = status.reshape(shape)
-    decided = g.copy()
-    edge = np.zeros(shape, bool)
+def _boundary_cells(status: np.ndarray, shape: tuple[int, ...]) -> int:
+    """Inside cells with a face neighbour that is not inside (or on the grid's edge)."""
+    g = status.reshape(shape) == 1
+    pad = np.pad(g, 1, constant_values=False)
+    interior = np.ones_like(g)
     for axis in range(len(shape)):
-        a = np.swapaxes(decided, 0, axis)
-        e = np.swapaxes(edge, 0, axis)
-        diff = (a[1:] != a[:-1]) & (a[1:] != -1) & (a[:-1] != -1)
-        e[1:] |= diff
-        e[:-1] |= diff
-    return int(edge.sum())
+        for shift in (-1, 1):
+            interior &= np.roll(pad, shift, axis=axis)[tuple(slice(1, -1) for _ in shape)]
+    return int((g & ~interior).sum())
 
 
 def ftws(
@@ -379,7 +382,7 @@ def ftws(
             world = pts
             axes = ("x", "y", "z")
         h = min((hi - lo) / c for (lo, hi), c in zip(region, counts, strict=True))
-    pstep = float(profile_step) if profile_step is not None else (h / 2 if np.isfinite(h) else 0.01)
+    pstep = float(profile_step) if profile_step is not None else (h / 4 if np.isfinite(h) else 0.01)
     if orientations is None:
         orientations = 8 if wants_orientation else 0
     if isinstance(orientations, (int, np.integer)):
@@ -391,7 +394,7 @@ def ftws(
     else:
         rots = np.asarray(orientations, dtype=float)
     cb = _Bar(f"FTWS k={k}") if progress is True else (progress or None)
-    status, tol, rods = _core._ftws_points(
+    status, tol, reach_tol, rods = _core._ftws_points(
         robot,
         np.ascontiguousarray(world),
         k,
@@ -413,7 +416,11 @@ def ftws(
         n_in = int((status == 1).sum())
         n_unc = int((status == -1).sum())
         measure = (n_in + 0.5 * n_unc) * cell
-        error = (0.5 * n_unc + 0.5 * _edge_cells(status, shape)) * cell
+        # Inside cells may lie up to reach_tol outside the true FTWS: one layer of boundary
+        # cells (perimeter / h of them) times reach_tol / h, plus half a cell of quantisation,
+        # plus half the uncertain band.
+        n_b = _boundary_cells(status, shape)
+        error = (0.5 * n_unc + n_b * (0.5 + reach_tol / h)) * cell
     return FTWS(
         points=pts,
         world_points=world,
@@ -424,6 +431,7 @@ def ftws(
         measure=measure,
         error=error,
         tolerance=float(tol),
+        reach_tolerance=float(reach_tol),
         rods=int(rods),
         k=k,
         task=task,

@@ -28,7 +28,7 @@ pub fn _reach_bound(robot: PyRef<'_, PyRobot>, qlim: bool) -> f64 {
     ws::reach_bound(&robot.inner, qlim)
 }
 
-/// Classifies points (M, 3); returns (status int8 list, tolerance, rods). `progress(done, total)`
+/// Classifies points (M, 3); returns (status int8 list, tolerance, reach tolerance, rods). `progress(done, total)`
 /// is called at most every 0.1 s, with the GIL taken only for the call.
 #[pyfunction]
 #[pyo3(signature = (robot, points, k, frozen_step, profile_step, qlim, method, rows, orientations, ik_restarts, ik_tol, seed, progress = None))]
@@ -47,7 +47,7 @@ pub fn _ftws_points(
     ik_tol: f64,
     seed: u64,
     progress: Option<Py<PyAny>>,
-) -> PyResult<(Vec<i8>, f64, usize)> {
+) -> PyResult<(Vec<i8>, f64, f64, usize)> {
     let pts = FloatArray::extract(py, points, "points")?;
     if pts.shape.len() != 2 || pts.shape[1] != 3 {
         return Err(dimension(
@@ -126,7 +126,7 @@ pub fn _ftws_points(
         }
     };
     let r = detached(py, || ws::ftws_points(&rob, &pts.data, &opts, &report))?;
-    Ok((r.status, r.tolerance, r.rods))
+    Ok((r.status, r.tolerance, r.reach_tolerance, r.rods))
 }
 
 /// Single-ROD reach trials (see `faultkin::workspace::rod_trials`); `targets` (T, 4, 4).

@@ -109,6 +109,9 @@ pub struct FtwsPoints {
     /// Inside points are reached by every ROD at every frozen value within this distance (m);
     /// for the IK method, `ik_tol` plus the frozen-step term.
     pub tolerance: f64,
+    /// The part of `tolerance` due to the profile grids (sweep method) or `ik_tol` (IK method):
+    /// the sampled RODs reach inside points within it.
+    pub reach_tolerance: f64,
     /// Number of sampled RODs (failure sets × frozen values).
     pub rods: usize,
 }
@@ -538,6 +541,7 @@ struct SweepFamily {
     /// joints after the second free joint.
     profiles: Vec<Profile>,
     tolerance: f64,
+    reach_tolerance: f64,
 }
 
 impl SweepFamily {
@@ -628,8 +632,13 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<V
             mid_inv,
             profiles,
             tolerance: e_in + delta * SQRT_HALF + frozen_term,
+            reach_tolerance: e_in + delta * SQRT_HALF,
         });
     }
+    // Direct lookups first: they are cheap, and a point outside the FTWS usually leaves some
+    // ROD's workspace whichever family it is in, so scans are mostly spent on inside points.
+    // (The classification does not depend on the order.)
+    fams.sort_by_key(|f| !f.direct);
     Ok(fams)
 }
 
@@ -964,9 +973,11 @@ fn ftws_points_in_pool(
                     out
                 })
                 .collect();
+            let reach_tolerance = fams.iter().map(|f| f.reach_tolerance).fold(0.0, f64::max);
             Ok(FtwsPoints {
                 status,
                 tolerance,
+                reach_tolerance,
                 rods,
             })
         }
@@ -1052,6 +1063,7 @@ fn ftws_points_in_pool(
             Ok(FtwsPoints {
                 status,
                 tolerance: opts.ik_tol + frozen_term,
+                reach_tolerance: opts.ik_tol,
                 rods: count,
             })
         }
