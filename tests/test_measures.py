@@ -347,3 +347,23 @@ def test_the_tool_transform_changes_no_measure():
         v1, g1 = faultkin.measures_and_gradient(tooled, q, cal, M, phi=phi)
         np.testing.assert_array_equal(v0, v1)
         np.testing.assert_array_equal(g0, g1)
+
+
+def test_k1207i_cylinders_lie_along_the_dh_segments():
+    """The K-1207i "cylinders" objects: radius-0.05 solids from o_{k-1} along z_{k-1} by d_k,
+    then to o_k, built here in the world from the frames and compared after transforming."""
+    robot = faultkin.models.rrc_k1207i()
+    objects = robot.link_objects("cylinders")
+    q = np.array([0.3, -1.0, -2.0, -1.5, 0.7, -1.0, 0.2])
+    F = robot.frames(q)
+    for k, (a, d, _alpha, _theta) in enumerate(robot.dh[1]):
+        o0, z0, o1 = F[k][:3, 3], F[k][:3, 2], F[k + 1][:3, 3]
+        parts = []
+        if abs(d) > 0:
+            parts.append(faultkin.Moments.cylinder(o0, o0 + d * z0, 0.05))
+        if abs(a) > 0:
+            parts.append(faultkin.Moments.cylinder(o0 + d * z0, o1, 0.05))
+        want, got = sum(parts), objects[k].transformed(F[k + 1])
+        np.testing.assert_allclose(got.m, want.m, rtol=1e-12)
+        np.testing.assert_allclose(got.h, want.h, rtol=0, atol=1e-12 * np.abs(want.h).max())
+        np.testing.assert_allclose(got.S, want.S, rtol=0, atol=1e-12 * np.abs(want.S).max())
