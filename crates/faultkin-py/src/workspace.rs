@@ -141,7 +141,7 @@ pub fn _rod_trials(
     tol: f64,
     restarts: usize,
     seed: u64,
-) -> PyResult<Vec<bool>> {
+) -> PyResult<Vec<(bool, Vec<f64>)>> {
     let t = FloatArray::extract(py, targets, "targets")?;
     if t.shape.len() != 3 || t.shape[1] != 4 || t.shape[2] != 4 {
         return Err(dimension(

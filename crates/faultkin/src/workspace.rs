@@ -1195,8 +1195,9 @@ pub fn planar_ftws_intervals(lengths: &[f64], k: usize) -> Result<Vec<(f64, f64)
 /// Monte Carlo trials of single RODs: for each trial t, joints `failed[t]` frozen at
 /// `frozen[t]` (the other joints free, starting from `start[t]`), whether the ROD reaches the
 /// pose `targets[t]` on the task `rows` within `tol` (damped least squares with `restarts`
-/// seeded restarts). `start` and `frozen` hold n values per trial (the failed joints' entries of
-/// `start` are ignored). Returns one flag per trial; parallel over trials.
+/// seeded restarts). `frozen` holds n values per trial: the failed joints' values and the start
+/// of the free ones. Returns per trial the flag and the final configuration (n values);
+/// parallel over trials.
 pub fn rod_trials(
     robot: &Robot,
     failed: &[Vec<usize>],
@@ -1206,7 +1207,7 @@ pub fn rod_trials(
     tol: f64,
     restarts: usize,
     seed: u64,
-) -> Result<Vec<bool>> {
+) -> Result<Vec<(bool, Vec<f64>)>> {
     let n = robot.n();
     let t = targets.len();
     if failed.len() != t || frozen.len() != t * n {
@@ -1233,7 +1234,7 @@ pub fn rod_trials(
             let mut q = frozen[i * n..(i + 1) * n].to_vec();
             let p = targets[i].translation.vector;
             let r = targets[i].rotation;
-            rod_reaches(
+            let ok = rod_reaches(
                 robot,
                 &free,
                 &mut q,
@@ -1244,7 +1245,8 @@ pub fn rod_trials(
                 tol,
                 restarts,
                 seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
-            )
+            );
+            (ok, q)
         })
         .collect())
 }
