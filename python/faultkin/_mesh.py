@@ -25,15 +25,48 @@ def load_mesh(mesh_or_path):
     else:
         loaded, name = mesh_or_path, "mesh"
     if isinstance(loaded, trimesh.Scene):
-        loaded = loaded.to_geometry() if hasattr(loaded, "to_geometry") else loaded.dump(concatenate=True)
+        loaded = (
+            loaded.to_geometry()
+            if hasattr(loaded, "to_geometry")
+            else loaded.dump(concatenate=True)
+        )
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise MeshError(f"{name} holds no triangle mesh")
     return loaded, name
 
 
+def _hole_boundaries(mesh) -> list[np.ndarray]:
+    """Vertex indices of each connected set of boundary edges (edges used by one face)."""
+    import trimesh
+
+    edges = mesh.edges_sorted[trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1)]
+    parent = {int(v): int(v) for v in np.unique(edges)}
+
+    def root(v: int) -> int:
+        while parent[v] != v:
+            parent[v] = parent[parent[v]]
+            v = parent[v]
+        return v
+
+    for a, b in edges:
+        parent[root(int(a))] = root(int(b))
+    groups: dict[int, list[int]] = {}
+    for v in parent:
+        groups.setdefault(root(v), []).append(v)
+    return [np.array(g) for g in groups.values()]
+
+
+def _is_planar(points: np.ndarray) -> bool:
+    centred = points - points.mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    return len(sv) < 3 or sv[2] <= 1e-6 * max(sv[0], 1e-300)
+
+
 def closed(mesh, name: str):
     """The mesh itself if watertight, else a repaired copy (merged vertices, filled holes,
-    consistent winding); MeshError when it cannot be closed (never a silent wrong volume)."""
+    consistent winding); MeshError when it cannot be closed (never a silent wrong volume).
+    Only planar holes are filled: a triangulated cap over a bent hole guesses the missing
+    surface and would give a wrong volume."""
     import trimesh
 
     if mesh.is_watertight and mesh.is_winding_consistent:
@@ -42,6 +75,12 @@ def closed(mesh, name: str):
     fixed.merge_vertices()
     fixed.update_faces(fixed.nondegenerate_faces())
     fixed.update_faces(fixed.unique_faces())
+    for boundary in _hole_boundaries(fixed):
+        if not _is_planar(fixed.vertices[boundary]):
+            raise MeshError(
+                f"{name} has a hole whose edge is not planar ({len(boundary)} vertices); "
+                "filling it would guess the missing surface, so its volume is undefined"
+            )
     trimesh.repair.fill_holes(fixed)
     trimesh.repair.fix_normals(fixed)
     if not (fixed.is_watertight and fixed.is_winding_consistent):
