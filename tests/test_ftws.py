@@ -199,7 +199,7 @@ def test_result_object_json_plot_and_threads(tmp_path, monkeypatch):
     assert (tmp_path / "w.png").stat().st_size > 1000
     seen = []
     faultkin.ftws(arm, resolution=30, progress=lambda d_, t: seen.append((d_, t)))
-    assert seen and seen[-1] == (900, 900)
+    assert seen and seen[-1][0] == seen[-1][1] >= 900
     monkeypatch.setenv("FAULTKIN_THREADS", "1")
     serial = faultkin.ftws(arm, resolution=30)
     assert np.array_equal(serial.status, w.status)

@@ -550,7 +550,21 @@ impl SweepFamily {
     }
 }
 
-fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<Vec<SweepFamily>> {
+/// Builds every failure set's profiles. Progress counts profiles and then points: each built
+/// profile reports `(built, planned profiles + npoints)`, the plan growing as families are laid
+/// out.
+fn sweep_families(
+    robot: &Robot,
+    opts: &FtwsOptions,
+    npoints: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Vec<SweepFamily>, usize)> {
+    let built = AtomicUsize::new(0);
+    let planned = AtomicUsize::new(0);
+    let tick = || {
+        let b = built.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(b, planned.load(Ordering::Relaxed) + npoints);
+    };
     let n = robot.n();
     let delta = opts.profile_step;
     let mut fams = Vec::new();
@@ -595,9 +609,15 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<V
             .collect();
         // Profiles about the second free axis, one per tail sample.
         let level = if free.len() >= 2 { 1 } else { 0 };
-        let tails: Vec<Profile> = combos(n, &tail, &s_tail)
+        let tail_q = combos(n, &tail, &s_tail);
+        planned.fetch_add(tail_q.len(), Ordering::Relaxed);
+        let tails: Vec<Profile> = tail_q
             .par_iter()
-            .map(|q| build_profile(robot, &free, level, q, delta))
+            .map(|q| {
+                let p = build_profile(robot, &free, level, q, delta);
+                tick();
+                p
+            })
             .collect();
         let mid_q = combos(n, &mid, &s_mid);
         // With no failed joint before the first free one, every ROD's workspace is a solid of
@@ -611,10 +631,15 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<V
         let (mid_inv, profiles): (Vec<IsometryMatrix3<f64>>, Vec<Profile>) = if free.len() == 1 {
             (vec![IsometryMatrix3::identity()], tails)
         } else if direct {
+            planned.fetch_add(mid_q.len() * tails.len(), Ordering::Relaxed);
             let profiles = mid_q
                 .par_iter()
                 .flat_map_iter(|qm| tails.iter().enumerate().map(move |(ti, t)| (qm, ti, t)))
-                .map(|(qm, _, t)| extend_profile(robot, &free, t, qm, delta))
+                .map(|(qm, _, t)| {
+                    let p = extend_profile(robot, &free, t, qm, delta);
+                    tick();
+                    p
+                })
                 .collect();
             (vec![IsometryMatrix3::identity()], profiles)
         } else {
@@ -639,7 +664,7 @@ fn sweep_families(robot: &Robot, opts: &FtwsOptions, npoints: usize) -> Result<V
     // ROD's workspace whichever family it is in, so scans are mostly spent on inside points.
     // (The classification does not depend on the order.)
     fams.sort_by_key(|f| !f.direct);
-    Ok(fams)
+    Ok((fams, built.load(Ordering::Relaxed)))
 }
 
 /// Classifies one world point against one sampled ROD (sweep method). `warm` carries the angle
@@ -934,7 +959,7 @@ fn ftws_points_in_pool(
     let base = robot.base.translation.vector;
     match opts.method {
         Method::Sweep => {
-            let fams = sweep_families(robot, opts, total)?;
+            let (fams, offset) = sweep_families(robot, opts, total, progress)?;
             let rods = fams.iter().map(SweepFamily::rods).sum();
             let tolerance = fams.iter().map(|f| f.tolerance).fold(0.0, f64::max);
             let delta = opts.profile_step;
@@ -969,7 +994,7 @@ fn ftws_points_in_pool(
                             })
                             .collect();
                     let d = done.fetch_add(out.len(), Ordering::Relaxed) + out.len();
-                    progress(d, total);
+                    progress(offset + d, offset + total);
                     out
                 })
                 .collect();
@@ -1073,7 +1098,7 @@ fn ftws_points_in_pool(
 /// Count of marked profile cells of every sampled ROD (diagnostics and tests).
 pub fn profile_cells(robot: &Robot, opts: &FtwsOptions) -> Result<usize> {
     check_options(robot, opts)?;
-    let fams = sweep_families(robot, opts, 1)?;
+    let (fams, _) = sweep_families(robot, opts, 1, &|_, _| {})?;
     Ok(fams
         .iter()
         .flat_map(|f| f.profiles.iter())
