@@ -79,11 +79,14 @@ def test_no_torque_means_no_motion():
     np.testing.assert_allclose(
         faultkin.FreeSwinging((0, 0, -9.81)).errors(robot, [0.3, 0.2]), [0, 0]
     )
-    # massless links: nothing to swing
+    # no masses at all: a free-swinging failure is undefined, not zero
     light = faultkin.Robot.from_dh(rows)
-    np.testing.assert_allclose(
-        faultkin.FreeSwinging((0, -9.81, 0)).errors(light, [0.3, 0.2]), [0, 0]
-    )
+    with pytest.raises(faultkin.errors.InvalidModelError, match="masses"):
+        faultkin.FreeSwinging((0, -9.81, 0)).errors(light, [0.3, 0.2])
+    # a massless last link: its joint carries nothing to swing
+    tip_light = faultkin.Robot.from_dh(rows, masses=[1.0, 0.0], coms=[[0, 0, 0], [0, 0, 0]])
+    swing = faultkin.FreeSwinging((0, -9.81, 0)).errors(tip_light, [0.3, 0.2])
+    assert swing[1] == 0.0 and abs(swing[0]) > 0.1
     # hanging straight down already (the links point along +x, gravity too): stays
     np.testing.assert_allclose(
         faultkin.FreeSwinging((9.81, 0, 0)).errors(robot, [0.0, 0.0]), [0, 0], atol=1e-12

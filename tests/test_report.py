@@ -55,7 +55,15 @@ def test_robots_section_numbers_are_the_apis(full):
     np.testing.assert_allclose(data["panda"]["free_swinging"]["measures"], want, rtol=1e-14)
     # comparisons against independent evaluations agree
     ratios = [c["ratio"] for c in data["comparisons"]]
-    assert len(ratios) >= 10
+    # calibration for every robot; free-swinging only where the robot has link masses
+    massless = [
+        k
+        for k, v in data.items()
+        if isinstance(v, dict) and "free_swinging" in v and v["free_swinging"]["measures"] is None
+    ]
+    assert set(massless) == {"paredis-5dof", "paredis-8dof", "planar-3"}
+    assert all("no link masses" in data[k]["free_swinging"]["note"] for k in massless)
+    assert len(ratios) >= 10 - len(massless)
     assert all(r is None or abs(r - 1) < 1e-9 for r in ratios)
     assert any(r is not None for r in ratios)
 

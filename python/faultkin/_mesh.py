@@ -78,7 +78,8 @@ def closed(mesh, name: str):
     for boundary in _hole_boundaries(fixed):
         if not _is_planar(fixed.vertices[boundary]):
             raise MeshError(
-                f"{name} has a hole whose edge is not planar ({len(boundary)} vertices); "
+                f"{name} is not a closed surface: it has a hole whose edge is not planar "
+                f"({len(boundary)} vertices); "
                 "filling it would guess the missing surface, so its volume is undefined"
             )
     trimesh.repair.fill_holes(fixed)

@@ -41,7 +41,17 @@ impl FailureMode {
                 check_len("q_locked", n, q_locked.len())?;
                 check_finite("q_locked", q_locked)
             }
-            FailureMode::FreeSwinging { gravity } => check_finite("gravity", gravity.as_slice()),
+            FailureMode::FreeSwinging { gravity } => {
+                check_finite("gravity", gravity.as_slice())?;
+                // Without masses nothing swings: a measure of exactly 0 would look like a result.
+                if robot.outboard_mass(0) == 0.0 {
+                    return Err(FaultkinError::model(format!(
+                        "free-swinging failures need link masses, and robot {:?} has none (give masses= and coms=, or load inertials from a URDF)",
+                        robot.name
+                    )));
+                }
+                Ok(())
+            }
             FailureMode::Given {
                 rows,
                 errors,

@@ -76,7 +76,7 @@ def _figure(robot, q, objects, cal, free, path, title):
     ax.bar(idx + 0.2, free, width=0.4, label="free-swinging, path length (eq. 2)")
     ax.set_xticks(idx, [str(i) for i in idx])
     ax.set_xlabel("joint index i (0-based)")
-    ax.set_ylabel("ô_i  (m² · m³ at ρ = 1 m⁻³)")
+    ax.set_ylabel("ô_i  (m², objects at ρ = 1 m⁻³)")
     positive = np.concatenate([cal, free])
     if (
         np.any(positive > 0)
@@ -94,10 +94,15 @@ def _robot_block(name, robot, out_dir, draw=None):
     cal_f = _core.Calibration(CALIBRATION)
     free_f = _core.FreeSwinging(GRAVITY)
     cal = np.asarray(_core.measures(robot, q, cal_f, objects, "euclidean"))
-    free = np.asarray(_core.measures(robot, q, free_f, objects, "path"))
     cal_w = _per_object_sum(robot, q, cal_f, objects, "euclidean")
-    free_w = _per_object_sum(robot, q, free_f, objects, "path")
-    swing = np.asarray(free_f.errors(robot, q))
+    # a robot without link masses has no free-swinging failure (the core refuses it)
+    has_mass = float(np.sum(robot.masses)) > 0.0
+    if has_mass:
+        free = np.asarray(_core.measures(robot, q, free_f, objects, "path"))
+        free_w = _per_object_sum(robot, q, free_f, objects, "path")
+        swing = np.asarray(free_f.errors(robot, q))
+    else:
+        free = free_w = swing = np.full(robot.n, np.nan)
     fig = f"robots_{name.replace('-', '_')}.png"
     _figure(
         robot,
@@ -109,9 +114,15 @@ def _robot_block(name, robot, out_dir, draw=None):
         robot.name,
     )
     volumes = [None if m is None else float(m.m) for m in objects]
+
+    def free_cells(i: int) -> str:
+        if not has_mass:
+            return "<td>— (no masses)</td><td>—</td>"
+        return f"<td>{free[i]:.5g}</td><td>{swing[i]:.4f}</td>"
+
     rows = "".join(
         f"<tr><td>{i}</td><td>{html.escape(robot.joint_names[i])}</td><td>{q[i]:.4f}</td>"
-        f"<td>{cal[i]:.5g}</td><td>{free[i]:.5g}</td><td>{swing[i]:.4f}</td>"
+        f"<td>{cal[i]:.5g}</td>{free_cells(i)}"
         f"<td>{'—' if volumes[i] is None else f'{volumes[i]:.4g}'}</td></tr>"
         for i in range(robot.n)
     )
@@ -132,12 +143,14 @@ def _robot_block(name, robot, out_dir, draw=None):
         "free_swinging": {
             "gravity": list(GRAVITY),
             "phi": "path",
-            "measures": free.tolist(),
-            "swing": swing.tolist(),
+            "measures": free.tolist() if has_mass else None,
+            "swing": swing.tolist() if has_mass else None,
+            "note": None if has_mass else "no link masses: a free-swinging failure is undefined",
         },
     }
     comps = []
-    for mode, ours, witness in (("calibration", cal, cal_w), ("free-swinging", free, free_w)):
+    modes = [("calibration", cal, cal_w)] + ([("free-swinging", free, free_w)] if has_mass else [])
+    for mode, ours, witness in modes:
         i = int(np.argmax(ours))
         comps.append(
             Comparison(
