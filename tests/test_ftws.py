@@ -127,6 +127,21 @@ def test_ik_method_agrees_with_sweep():
     assert np.array_equal(sweep.inside[decided], ik.inside[decided])
 
 
+def test_sweep_and_ik_agree_on_a_random_spatial_chain():
+    rng = np.random.default_rng(10)
+    rows = [
+        (rng.uniform(0.3, 1), rng.uniform(-0.5, 0.5), rng.uniform(-math.pi, math.pi), 0.0)
+        for _ in range(5)
+    ]
+    robot = faultkin.Robot.from_dh(rows, "RRRRR")
+    pts = rng.uniform(-1.5, 1.5, (40, 3))
+    sweep = faultkin.ftws(robot, points=pts, frozen_step=math.radians(20), profile_step=0.02)
+    ik = faultkin.ftws(robot, points=pts, method="ik", frozen_step=math.radians(20), ik_restarts=20)
+    decided = sweep.status != -1
+    assert decided.sum() >= 30 and 10 <= sweep.inside.sum() <= 30
+    assert np.array_equal(sweep.inside[decided], ik.inside[decided])
+
+
 def test_joint_limits_of_a_full_turn_change_nothing_and_limits_shrink_reach():
     arm = faultkin.models.planar([1.0] * 4)
     full = arm.with_qlim([[-math.pi] * 4, [math.pi] * 4])
