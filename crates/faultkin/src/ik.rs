@@ -8,11 +8,11 @@
 //! lowers ‖e‖ and grows after one that does not, so the method is Gauss–Newton (quadratic) near
 //! a regular solution and gradient descent far from one.
 
-use nalgebra::{IsometryMatrix3, Matrix6, Matrix6xX, Rotation3, Vector3, Vector6};
+use nalgebra::{IsometryMatrix3, Matrix6, Matrix6xX, Vector6};
 
 use crate::batch::for_each_row;
 use crate::error::{check_finite, FaultkinError, Result};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{rotation_log, Kinematics};
 use crate::robot::{JointType, Robot};
 
 /// The rows of the tip twist `[vx, vy, vz, ωx, ωy, ωz]` (world frame) a task constrains.
@@ -97,27 +97,6 @@ impl Task {
             }
         }
     }
-}
-
-/// The rotation vector `θ a` of `r` (log map), accurate to machine precision near the identity
-/// (where the `acos` of the trace loses half the digits): `θ = atan2(‖s‖, c)` with
-/// `s = vee(R − Rᵀ)/2 = sin θ a` and `c = (tr R − 1)/2 = cos θ`.
-pub fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
-    let m = r.matrix();
-    let s = Vector3::new(
-        m[(2, 1)] - m[(1, 2)],
-        m[(0, 2)] - m[(2, 0)],
-        m[(1, 0)] - m[(0, 1)],
-    ) * 0.5;
-    let c = 0.5 * (m.trace() - 1.0);
-    let sn = s.norm();
-    if c > -0.9 {
-        if sn < 1e-300 {
-            return Vector3::zeros();
-        }
-        return s * (sn.atan2(c) / sn);
-    }
-    r.scaled_axis()
 }
 
 /// Why an IK solve stopped.

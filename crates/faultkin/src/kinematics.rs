@@ -120,3 +120,26 @@ impl Kinematics {
 fn is_identity(t: &IsometryMatrix3<f64>) -> bool {
     t.translation.vector == Vector3::zeros() && *t.rotation.matrix() == Matrix3::identity()
 }
+
+/// The rotation vector (axis × angle, the log map) of `r`, accurate at every angle: the acos of the
+/// trace loses half the digits near the identity, so the angle is taken as
+/// `atan2(‖vee(R − Rᵀ)‖/2, (tr R − 1)/2)`.
+pub fn rotation_log(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    let w = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let sin = w.norm();
+    let cos = (m.trace() - 1.0) * 0.5;
+    let angle = sin.atan2(cos);
+    if cos > 0.0 || sin > 0.5 {
+        return if sin < 1e-300 { w } else { w * (angle / sin) };
+    }
+    // Near π the antisymmetric part vanishes: the axis comes from the symmetric part,
+    // a aᵀ = (R + Rᵀ − 2 cos θ · 1) / (2 (1 − cos θ)), its sign from the antisymmetric part.
+    let aat = (m + m.transpose() - nalgebra::Matrix3::identity() * (2.0 * cos)) / (2.0 * (1.0 - cos));
+    let k = (0..3).max_by(|&a, &b| aat[(a, a)].total_cmp(&aat[(b, b)])).unwrap_or(0);
+    let mut axis: Vector3<f64> = aat.column(k) / aat[(k, k)].max(1e-300).sqrt();
+    if axis.dot(&w) < 0.0 {
+        axis = -axis;
+    }
+    axis.normalize() * angle
+}

@@ -11,7 +11,7 @@ use nalgebra::{IsometryMatrix3, Translation3, Vector3};
 
 use crate::batch::for_each_row;
 use crate::error::{check_finite, FaultkinError, Result};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{rotation_log, Kinematics};
 use crate::robot::{JointType, Robot};
 
 /// Selected task coordinates: indices into `[vx, vy, vz, ωx, ωy, ωz]`.
@@ -83,29 +83,6 @@ pub(crate) fn solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> Option<f
         b[c] = s / a[c * m + c];
     }
     Some(det)
-}
-
-/// The rotation vector (axis × angle) of `r`, accurate for small angles too: the acos of the
-/// trace loses half the digits near the identity, so the angle is taken as
-/// `atan2(‖vee(R − Rᵀ)‖/2, (tr R − 1)/2)`.
-pub fn rotation_error(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
-    let m = r.matrix();
-    let w = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
-    let sin = w.norm();
-    let cos = (m.trace() - 1.0) * 0.5;
-    let angle = sin.atan2(cos);
-    if cos > 0.0 || sin > 0.5 {
-        return if sin < 1e-300 { w } else { w * (angle / sin) };
-    }
-    // Near π the antisymmetric part vanishes: the axis comes from the symmetric part,
-    // a aᵀ = (R + Rᵀ − 2 cos θ · 1) / (2 (1 − cos θ)), its sign from the antisymmetric part.
-    let aat = (m + m.transpose() - nalgebra::Matrix3::identity() * (2.0 * cos)) / (2.0 * (1.0 - cos));
-    let k = (0..3).max_by(|&a, &b| aat[(a, a)].total_cmp(&aat[(b, b)])).unwrap_or(0);
-    let mut axis: Vector3<f64> = aat.column(k) / aat[(k, k)].max(1e-300).sqrt();
-    if axis.dot(&w) < 0.0 {
-        axis = -axis;
-    }
-    axis.normalize() * angle
 }
 
 /// Linear interpolation of poses: positions linearly, rotations along the geodesic.
@@ -182,7 +159,7 @@ impl TaskSolver {
         self.kin.update_unchecked(robot, q);
         let tip = &self.kin.tip;
         let dp = tip.translation.vector - target.translation.vector;
-        let dr = rotation_error(&(tip.rotation * target.rotation.inverse()));
+        let dr = rotation_log(&(tip.rotation * target.rotation.inverse()));
         let full = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
         let mut norm: f64 = 0.0;
         for (k, &r) in rows.rows().iter().enumerate() {
@@ -841,14 +818,14 @@ mod tests {
     }
 
     #[test]
-    fn rotation_error_is_accurate_for_small_and_large_angles() {
+    fn rotation_log_is_accurate_for_small_and_large_angles() {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
         for angle in [1e-12, 1e-9, 1e-6, 0.3, 2.0, std::f64::consts::PI - 1e-9] {
             let r = Rotation3::from_axis_angle(&axis, angle);
-            let v = rotation_error(&r);
+            let v = rotation_log(&r);
             let want = axis.into_inner() * angle;
             assert!((v - want).norm() <= 1e-9 * angle.max(1e-3), "angle {angle}: {v:?} vs {want:?}");
         }
-        assert_eq!(rotation_error(&Rotation3::from_matrix_unchecked(Matrix3::identity())), Vector3::zeros());
+        assert_eq!(rotation_log(&Rotation3::from_matrix_unchecked(Matrix3::identity())), Vector3::zeros());
     }
 }
