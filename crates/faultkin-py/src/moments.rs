@@ -9,7 +9,9 @@ use crate::errors::{invalid, ok};
 
 /// Weighted zeroth, first and second moments of an object rigidly attached to a link frame
 /// (EM eqs. 8–13): ``m = ∫ρ``, ``h = ∫ρ r`` (3,), ``S = ∫ρ r rᵀ`` (3, 3); ``I = tr(S)·1 − S``
-/// (EM eq. 10) is derived. Units: with ρ in m⁻³ (the papers' choice) m is in m³, h in m⁴, S in m⁵.
+/// (EM eq. 10) is derived. Units follow ρ: with the papers' ρ = 1 m⁻³, m is a pure number, h is
+/// in m and S in m², and the measures come out in m²; with a mass density (kg/m³) they are kg,
+/// kg·m, kg·m² and kg·m².
 ///
 /// Moments add (``a + b`` for disjoint parts; ``sum(...)`` works), scale (``w * M`` for the
 /// time-varying weighting of EM eqs. 5, 11–13) and transform rigidly (``M.transformed(T)``).
