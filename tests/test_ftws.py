@@ -220,6 +220,21 @@ def test_result_object_json_plot_and_threads(tmp_path, monkeypatch):
     assert np.array_equal(serial.status, w.status)
 
 
+def test_volume_grid_is_symmetric_about_the_first_axis(tmp_path):
+    arm = faultkin.models.paredis_5dof(0.3, 0.3)
+    w = faultkin.ftws(arm, region=[(-2.6, 2.6)] * 3, spacing=0.4, frozen_step=math.radians(10))
+    g = w.grid()
+    assert g.shape == (13, 13, 13) and w.points.shape == (13**3, 3)
+    # The FTWS is a solid of revolution about z0: a quarter turn maps the grid onto itself.
+    assert np.array_equal(g, np.rot90(g, axes=(0, 1)))
+    # Symmetric in z too (Fig. 4): decided cells agree with their mirror images.
+    m = g[:, :, ::-1]
+    both = (g != -1) & (m != -1)
+    assert both.sum() > 1400 and np.array_equal(g[both], m[both])
+    w.plot(str(tmp_path / "v.png"))
+    assert (tmp_path / "v.png").stat().st_size > 1000
+
+
 def test_bad_arguments():
     arm = faultkin.models.planar([1.0] * 4)
     with pytest.raises(InvalidArgumentError, match="k"):
