@@ -79,7 +79,9 @@ def grid_index(lo, h, counts, coords):
     return np.where(ok, flat, -1)
 
 
-def run_case(name, ours_fn, exact, baseline_fn, budget, repeats):
+def run_case(name, ours_fn, exact, baseline_fn, budget, repeats, ladder=()):
+    """``ours_fn(**settings)`` runs faultkin.ftws; ``ladder`` lists coarser settings tried to
+    match the baseline's best accuracy when the baseline cannot reach ours."""
     t_ours, w = timed(ours_fn, repeats)
     acc = iou(w.inside, exact)
     print(f"\n{name}")
@@ -87,25 +89,42 @@ def run_case(name, ours_fn, exact, baseline_fn, budget, repeats):
         f"  faultkin.ftws: median {t_ours:8.3f} s over {repeats}, IoU {acc:.4f}, "
         f"measure {w.measure:.4f} +- {w.error:.4f}, tolerance {w.tolerance:.4f}, rods {w.rods}"
     )
-    samples, spent, best = 1000, 0.0, (0.0, 0.0, 0)
+    samples, spent, history = 1000, 0.0, []
     while True:
         t = time.perf_counter()
         inside = baseline_fn(samples)
         dt = time.perf_counter() - t
         spent += dt
         b_acc = iou(inside, exact)
-        best = (b_acc, dt, samples)
+        history.append((samples, dt, b_acc))
         print(f"  brute force:   {samples:8d} samples/ROD {dt:8.2f} s, IoU {b_acc:.4f}")
         if b_acc >= acc - 1e-3 or spent + 2 * dt > budget:
             break
         samples *= 2
-    matched = best[0] >= acc - 1e-3
-    ratio = best[1] / t_ours
+    best = max(h[2] for h in history)
+    if best >= acc - 1e-3:
+        dt = next(h[1] for h in history if h[2] >= acc - 1e-3)
+        print(f"  ratio baseline/ours at IoU {acc:.4f}: {dt / t_ours:.1f}x")
+        return w
     print(
-        f"  ratio baseline/ours: {'' if matched else '>= '}{ratio:.1f}x "
-        f"({'matched' if matched else 'baseline still below our'} accuracy: "
-        f"IoU {best[0]:.4f} vs {acc:.4f})"
+        f"  baseline below our accuracy within its {budget:.0f} s budget (best IoU {best:.4f} vs "
+        f"{acc:.4f}): ratio >= {history[-1][1] / t_ours:.1f}x"
     )
+    if best < 0.5:
+        return w
+    # Matched accuracy the other way: our cheapest settings reaching the baseline's best IoU.
+    target = best - 1e-3
+    dt_base = next(h[1] for h in history if h[2] >= target)
+    for settings in ladder:
+        t_l, w_l = timed(lambda s=settings: ours_fn(**s), repeats)
+        a_l = iou(w_l.inside, exact)
+        print(f"  faultkin.ftws {settings}: median {t_l:.3f} s, IoU {a_l:.4f}")
+        if a_l >= target:
+            print(
+                f"  ratio baseline/ours at the baseline's best IoU {best:.4f}: "
+                f"{dt_base / t_l:.1f}x ({dt_base:.2f} s vs {t_l:.3f} s)"
+            )
+            break
     return w
 
 
@@ -128,8 +147,13 @@ def main():
     exact = (xx**2 + yy**2 <= 4.0).ravel()
     run_case(
         "planar 4 unit links, k = 1, 200 x 200 grid (target < 2 s)",
-        lambda: faultkin.ftws(
-            arm, k=1, region=region, resolution=res, frozen_step=fs, profile_step=h / 4
+        lambda profile_step=h / 4, frozen_step=fs: faultkin.ftws(
+            arm,
+            k=1,
+            region=region,
+            resolution=res,
+            frozen_step=frozen_step,
+            profile_step=profile_step,
         ),
         exact,
         lambda s: brute_force(
@@ -137,6 +161,11 @@ def main():
         ),
         budget,
         repeats,
+        ladder=[
+            {"profile_step": h, "frozen_step": math.radians(10)},
+            {"profile_step": h / 2, "frozen_step": math.radians(10)},
+            {"profile_step": h / 2, "frozen_step": fs},
+        ],
     )
 
     # 2. PK 5-DOF template, X-Z cross-section at 0.05 m over [-2.6, 2.6]^2.

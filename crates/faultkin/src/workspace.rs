@@ -550,9 +550,8 @@ impl SweepFamily {
     }
 }
 
-/// Builds every failure set's profiles. Progress counts profiles and then points: each built
-/// profile reports `(built, planned profiles + npoints)`, the plan growing as families are laid
-/// out.
+/// Builds every failure set's profiles, reporting progress over the first half of a bar of
+/// `2 npoints` units (the plan of profiles grows as the families are laid out).
 fn sweep_families(
     robot: &Robot,
     opts: &FtwsOptions,
@@ -561,9 +560,11 @@ fn sweep_families(
 ) -> Result<(Vec<SweepFamily>, usize)> {
     let built = AtomicUsize::new(0);
     let planned = AtomicUsize::new(0);
+    // The profiles fill the first half of the bar, the points the second.
     let tick = || {
         let b = built.fetch_add(1, Ordering::Relaxed) + 1;
-        progress(b, planned.load(Ordering::Relaxed) + npoints);
+        let plan = planned.load(Ordering::Relaxed).max(b);
+        progress(b * npoints / plan, 2 * npoints);
     };
     let n = robot.n();
     let delta = opts.profile_step;
@@ -959,7 +960,8 @@ fn ftws_points_in_pool(
     let base = robot.base.translation.vector;
     match opts.method {
         Method::Sweep => {
-            let (fams, offset) = sweep_families(robot, opts, total, progress)?;
+            let (fams, _) = sweep_families(robot, opts, total, progress)?;
+            let offset = total;
             let rods = fams.iter().map(SweepFamily::rods).sum();
             let tolerance = fams.iter().map(|f| f.tolerance).fold(0.0, f64::max);
             let delta = opts.profile_step;

@@ -184,7 +184,7 @@ def _template5(out_dir, quick, bar):
         region=[(-2.6, 2.6), (-2.6, 2.6)],
         spacing=spacing,
         frozen_step=math.radians(5 if quick else 2),
-        profile_step=spacing / 4,
+        profile_step=spacing / (4 if quick else 8),
     )
     x, z = w.points.T
     paper = _paper_region(x, z)
