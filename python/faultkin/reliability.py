@@ -6,8 +6,8 @@ its ``n`` joints is an *m-out-of-n* system (PK eq. 3). Functions accept numpy ar
 reliabilities where noted and return arrays of the same shape.
 
     >>> from faultkin import reliability as rel
-    >>> rel.crossover(8, 7, 6)          # PK eq. 5: R_mod = 1/7
-    0.142857...
+    >>> round(rel.crossover(8, 7, 6), 12)   # PK eq. 5: R_mod = 1/7
+    0.142857142857
     >>> rel.unreliability_coefficients(8, 7)[:4]   # PK eq. 6: 28 Q^2 - 112 Q^3 + ...
     [0, 0, 28, -112]
 """

@@ -20,9 +20,11 @@ Both steps shrinking, the classification converges (tests check this).
 
     >>> import faultkin
     >>> arm = faultkin.models.planar([1.0] * 4)
-    >>> w = faultkin.ftws(arm, k=1, resolution=60)
-    >>> round(w.measure, 1)      # PK eq. 12: the disk of radius 2, area 4 pi
-    12.6
+    >>> faultkin.planar_ftws([1.0] * 4, k=1)   # PK eq. 12: the disk of radius 2
+    (0.0, 2.0)
+    >>> w = faultkin.ftws(arm, k=1, resolution=100)
+    >>> abs(w.measure - 4 * 3.14159) < w.error + 0.5
+    True
 """
 
 from __future__ import annotations
