@@ -97,6 +97,30 @@ def test_planar4_disk_area_converges():
     assert errors[2] / (4 * math.pi) < 0.05
 
 
+def test_frozen_and_profile_steps_converge():
+    arm = faultkin.models.planar([1.0, 0.7, 1.2, 0.9])
+    region = [(-3.0, 3.0), (-3.0, 3.0)]
+    # Halving the frozen step keeps the old samples, so more RODs are checked: the inside set can
+    # only shrink, the certified-outside set only grow, and the tolerance shrinks.
+    runs = [
+        faultkin.ftws(arm, region=region, resolution=60, frozen_step=math.radians(d))
+        for d in (20, 10, 5)
+    ]
+    for coarse, fine in zip(runs, runs[1:], strict=False):
+        assert np.all(fine.inside <= coarse.inside)
+        assert np.all((coarse.status == 0) <= (fine.status == 0))
+        assert fine.tolerance < coarse.tolerance
+    # Finer profiles narrow the uncertain band and the reach tolerance.
+    bands = [
+        faultkin.ftws(arm, region=region, resolution=60, profile_step=0.1 / 2**i) for i in range(3)
+    ]
+    unc = [int(b.uncertain.sum()) for b in bands]
+    assert unc[2] < unc[1] < unc[0]
+    assert bands[2].reach_tolerance < bands[1].reach_tolerance < bands[0].reach_tolerance
+    lo, hi = faultkin.planar_ftws([1.0, 0.7, 1.2, 0.9], 1)
+    assert abs(bands[2].measure - math.pi * (hi**2 - lo**2)) <= bands[2].error
+
+
 def test_planar6_k2_and_planar3_degenerate():
     r = np.array([0.3, 1.0, 1.7, 2.3, 2.8])
     w = faultkin.ftws(
