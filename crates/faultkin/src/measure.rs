@@ -62,7 +62,8 @@ impl Phi {
     }
 }
 
-fn check_joint(robot: &Robot, what: &str, i: usize) -> Result<()> {
+/// Fails unless `i` is a joint (or link) index of `robot`, naming `what`.
+pub(crate) fn check_joint(robot: &Robot, what: &str, i: usize) -> Result<()> {
     if i >= robot.n() {
         return Err(FaultkinError::invalid(format!(
             "{what} index {i} is out of range for a robot with {} joints (valid: 0..{})",

@@ -4,7 +4,7 @@
 use crate::batch::for_each_row;
 use crate::error::{check_finite, check_len, FaultkinError, Result};
 use crate::failure::FailureMode;
-use crate::measure::{self, check_objects, Evaluator, Phi};
+use crate::measure::{self, check_joint, check_objects, Evaluator, Phi};
 use crate::moments::Moments;
 use crate::robot::Robot;
 
@@ -35,17 +35,6 @@ pub enum Objective {
     },
 }
 
-fn check_index(robot: &Robot, what: &str, i: usize) -> Result<()> {
-    if i >= robot.n() {
-        return Err(FaultkinError::invalid(format!(
-            "{what} index {i} is out of range for a robot with {} joints (valid: 0..{})",
-            robot.n(),
-            robot.n() - 1
-        )));
-    }
-    Ok(())
-}
-
 impl Objective {
     /// Checks the objective against the robot.
     pub fn validate(&self, robot: &Robot) -> Result<()> {
@@ -62,8 +51,8 @@ impl Objective {
                 failure
             }
             Objective::ObjectMeasure { i, k, failure, .. } => {
-                check_index(robot, "joint", *i)?;
-                check_index(robot, "link", *k)?;
+                check_joint(robot, "joint", *i)?;
+                check_joint(robot, "link", *k)?;
                 failure
             }
         };
