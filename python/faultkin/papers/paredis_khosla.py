@@ -329,7 +329,7 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     """Computes the section (see the module docs), writing its figures into ``out_dir``."""
     os.makedirs(out_dir, exist_ok=True)
     figures, comps = [], []
-    with progress("paredis_khosla: reliability, FTWS, templates", total=8) as bar:
+    with progress("paredis_khosla: reliability, FTWS, templates", total=9) as bar:
         rel_res, c, f = _reliability(out_dir)
         comps += c
         figures += f
