@@ -61,21 +61,44 @@ pub struct Configs {
 pub fn configs(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Configs> {
     let a = FloatArray::extract(py, obj, "q")?;
     match a.shape.as_slice() {
-        [m] if *m == n => Ok(Configs { data: a.data, rows: 1, single: true }),
-        [rows, m] if *m == n => Ok(Configs { data: a.data, rows: *rows, single: false }),
+        [m] if *m == n => Ok(Configs {
+            data: a.data,
+            rows: 1,
+            single: true,
+        }),
+        [rows, m] if *m == n => Ok(Configs {
+            data: a.data,
+            rows: *rows,
+            single: false,
+        }),
         _ => Err(dimension(
             py,
-            format!("q: expected shape ({n},) or (N, {n}) for a robot with {n} joints, got {}", a.shape_str()),
+            format!(
+                "q: expected shape ({n},) or (N, {n}) for a robot with {n} joints, got {}",
+                a.shape_str()
+            ),
         )),
     }
 }
 
 /// Reads an array of exactly `shape`.
-pub fn fixed(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+pub fn fixed(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    shape: &[usize],
+) -> PyResult<Vec<f64>> {
     let a = FloatArray::extract(py, obj, what)?;
     if a.shape != shape {
-        let want = FloatArray { shape: shape.to_vec(), data: vec![] }.shape_str();
-        return Err(dimension(py, format!("{what}: expected shape {want}, got {}", a.shape_str())));
+        let want = FloatArray {
+            shape: shape.to_vec(),
+            data: vec![],
+        }
+        .shape_str();
+        return Err(dimension(
+            py,
+            format!("{what}: expected shape {want}, got {}", a.shape_str()),
+        ));
     }
     Ok(a.data)
 }
@@ -91,25 +114,44 @@ pub fn matrix3(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<M
 }
 
 /// A rigid transform from a (4, 4) homogeneous matrix; rejects non-rigid ones.
-pub fn transform(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<IsometryMatrix3<f64>> {
+pub fn transform(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<IsometryMatrix3<f64>> {
     let v = fixed(py, obj, what, &[4, 4])?;
     transform_from_rows(py, &v, what)
 }
 
 /// A rigid transform from 16 row-major values.
-pub fn transform_from_rows(py: Python<'_>, v: &[f64], what: &str) -> PyResult<IsometryMatrix3<f64>> {
+pub fn transform_from_rows(
+    py: Python<'_>,
+    v: &[f64],
+    what: &str,
+) -> PyResult<IsometryMatrix3<f64>> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(crate::errors::py_error(py, "NotFiniteError", format!("{what} must be finite (entry {i} is {})", v[i])));
+        return Err(crate::errors::py_error(
+            py,
+            "NotFiniteError",
+            format!("{what} must be finite (entry {i} is {})", v[i]),
+        ));
     }
     let m = Matrix4::from_row_slice(v);
     let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
     let orth = (r.transpose() * r - Matrix3::identity()).abs().max();
-    let bottom = (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()) > 1e-9;
+    let bottom =
+        (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()) > 1e-9;
     if orth > 1e-6 || r.determinant() < 0.0 || bottom {
-        return Err(invalid(py, format!("{what} is not a rigid homogeneous transform (rotation error {orth:.1e})")));
+        return Err(invalid(
+            py,
+            format!("{what} is not a rigid homogeneous transform (rotation error {orth:.1e})"),
+        ));
     }
     let t = Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]);
-    Ok(IsometryMatrix3::from_parts(t, Rotation3::from_matrix_unchecked(r)))
+    Ok(IsometryMatrix3::from_parts(
+        t,
+        Rotation3::from_matrix_unchecked(r),
+    ))
 }
 
 /// Wraps `data` as a numpy array of `shape`.
@@ -119,7 +161,12 @@ pub fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<
 }
 
 /// Wraps a batch result: per-row shape `item`, with the leading N dropped for single inputs.
-pub fn batch_array<'py>(py: Python<'py>, data: Vec<f64>, c: &Configs, item: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub fn batch_array<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    c: &Configs,
+    item: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
     let mut shape = Vec::with_capacity(item.len() + 1);
     if !c.single {
         shape.push(c.rows);
@@ -145,7 +192,10 @@ pub fn mat3_array<'py>(py: Python<'py>, m: &Matrix3<f64>) -> PyResult<Bound<'py,
     array(py, v, &[3, 3])
 }
 
-pub fn transform_array<'py>(py: Python<'py>, t: &IsometryMatrix3<f64>) -> PyResult<Bound<'py, PyAny>> {
+pub fn transform_array<'py>(
+    py: Python<'py>,
+    t: &IsometryMatrix3<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
     let mut v = vec![0.0; 16];
     faultkin::batched::write_transform(t, &mut v);
     array(py, v, &[4, 4])

@@ -14,24 +14,45 @@ pub enum Spec {
     Calibration(Vec<f64>),
     Locked(Vec<f64>),
     FreeSwinging(Vector3<f64>),
-    Given { shape: Vec<usize>, errors: Vec<f64>, jacobian: Option<Vec<f64>> },
+    Given {
+        shape: Vec<usize>,
+        errors: Vec<f64>,
+        jacobian: Option<Vec<f64>>,
+    },
 }
 
 impl Spec {
     /// The core failure mode for a robot with `n` joints (a scalar calibration broadcasts).
     pub fn resolve(&self, py: Python<'_>, n: usize) -> PyResult<FailureMode> {
         Ok(match self {
-            Spec::Calibration(v) if v.len() == 1 => FailureMode::Calibration { offsets: vec![v[0]; n] },
+            Spec::Calibration(v) if v.len() == 1 => FailureMode::Calibration {
+                offsets: vec![v[0]; n],
+            },
             Spec::Calibration(v) => FailureMode::Calibration { offsets: v.clone() },
-            Spec::Locked(v) => FailureMode::Locked { q_locked: v.clone() },
+            Spec::Locked(v) => FailureMode::Locked {
+                q_locked: v.clone(),
+            },
             Spec::FreeSwinging(g) => FailureMode::FreeSwinging { gravity: *g },
-            Spec::Given { shape, errors, jacobian } => {
+            Spec::Given {
+                shape,
+                errors,
+                jacobian,
+            } => {
                 let rows = match shape.as_slice() {
                     [m] if *m == n => 1,
                     [r, m] if *m == n => *r,
-                    _ => return Err(dimension(py, format!("JointErrors errors: expected shape ({n},) or (N, {n}), got {shape:?}"))),
+                    _ => return Err(dimension(
+                        py,
+                        format!(
+                            "JointErrors errors: expected shape ({n},) or (N, {n}), got {shape:?}"
+                        ),
+                    )),
                 };
-                FailureMode::Given { rows, errors: errors.clone(), jacobian: jacobian.clone() }
+                FailureMode::Given {
+                    rows,
+                    errors: errors.clone(),
+                    jacobian: jacobian.clone(),
+                }
             }
         })
     }
@@ -51,11 +72,25 @@ pub fn extract(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Spec> {
     if let Ok(c) = obj.cast::<JointErrors>() {
         return Ok(c.get().spec.clone());
     }
-    let ty = obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
-    Err(invalid(py, format!("failure must be a faultkin.Calibration, Locked, FreeSwinging or JointErrors, got {ty}")))
+    let ty = obj
+        .get_type()
+        .name()
+        .map(|s| s.to_string())
+        .unwrap_or_default();
+    Err(invalid(
+        py,
+        format!(
+            "failure must be a faultkin.Calibration, Locked, FreeSwinging or JointErrors, got {ty}"
+        ),
+    ))
 }
 
-fn errors_impl<'py>(py: Python<'py>, spec: &Spec, robot: &PyRobot, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+fn errors_impl<'py>(
+    py: Python<'py>,
+    spec: &Spec,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
     let n = robot.inner.n();
     let c = configs(py, q, n)?;
     let mode = spec.resolve(py, n)?;
@@ -64,7 +99,12 @@ fn errors_impl<'py>(py: Python<'py>, spec: &Spec, robot: &PyRobot, q: &Bound<'py
     batch_array(py, out, &c, &[n])
 }
 
-fn jacobian_impl<'py>(py: Python<'py>, spec: &Spec, robot: &PyRobot, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+fn jacobian_impl<'py>(
+    py: Python<'py>,
+    spec: &Spec,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
     let n = robot.inner.n();
     let c = configs(py, q, n)?;
     let mode = spec.resolve(py, n)?;
@@ -78,12 +118,22 @@ macro_rules! failure_methods {
         #[pymethods]
         impl $ty {
             /// Error ``q̃_i`` of every joint i if that joint fails, (n,) for q (n,) or (N, n).
-            fn errors<'py>(&self, py: Python<'py>, robot: PyRef<'py, PyRobot>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            fn errors<'py>(
+                &self,
+                py: Python<'py>,
+                robot: PyRef<'py, PyRobot>,
+                q: &Bound<'py, PyAny>,
+            ) -> PyResult<Bound<'py, PyAny>> {
                 errors_impl(py, &self.spec, &robot, q)
             }
 
             /// Jacobian ``[i, j] = ∂q̃_i/∂q_j``, (n, n) or (N, n, n).
-            fn error_jacobian<'py>(&self, py: Python<'py>, robot: PyRef<'py, PyRobot>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            fn error_jacobian<'py>(
+                &self,
+                py: Python<'py>,
+                robot: PyRef<'py, PyRobot>,
+                q: &Bound<'py, PyAny>,
+            ) -> PyResult<Bound<'py, PyAny>> {
                 jacobian_impl(py, &self.spec, &robot, q)
             }
 
@@ -107,9 +157,17 @@ impl Calibration {
     fn py_new(py: Python<'_>, offsets: &Bound<'_, PyAny>) -> PyResult<Self> {
         let a = FloatArray::extract(py, offsets, "offsets")?;
         if a.shape.len() > 1 || a.data.is_empty() {
-            return Err(dimension(py, format!("offsets: expected a scalar or shape (n,), got {}", a.shape_str())));
+            return Err(dimension(
+                py,
+                format!(
+                    "offsets: expected a scalar or shape (n,), got {}",
+                    a.shape_str()
+                ),
+            ));
         }
-        Ok(Self { spec: Spec::Calibration(a.data) })
+        Ok(Self {
+            spec: Spec::Calibration(a.data),
+        })
     }
 
     /// The offsets given (a scalar is kept as one value).
@@ -142,9 +200,14 @@ impl Locked {
     fn py_new(py: Python<'_>, q_locked: &Bound<'_, PyAny>) -> PyResult<Self> {
         let a = FloatArray::extract(py, q_locked, "q_locked")?;
         if a.shape.len() != 1 {
-            return Err(dimension(py, format!("q_locked: expected shape (n,), got {}", a.shape_str())));
+            return Err(dimension(
+                py,
+                format!("q_locked: expected shape (n,), got {}", a.shape_str()),
+            ));
         }
-        Ok(Self { spec: Spec::Locked(a.data) })
+        Ok(Self {
+            spec: Spec::Locked(a.data),
+        })
     }
 
     /// Where each joint locks, (n,).
@@ -184,9 +247,15 @@ impl FreeSwinging {
             None => Vector3::new(0.0, 0.0, -9.81),
         };
         if g.iter().any(|v| !v.is_finite()) {
-            return Err(crate::errors::py_error(py, "NotFiniteError", format!("gravity must be finite, got {g:?}")));
+            return Err(crate::errors::py_error(
+                py,
+                "NotFiniteError",
+                format!("gravity must be finite, got {g:?}"),
+            ));
         }
-        Ok(Self { spec: Spec::FreeSwinging(g) })
+        Ok(Self {
+            spec: Spec::FreeSwinging(g),
+        })
     }
 
     /// Gravity in the base frame, (3,).
@@ -217,10 +286,20 @@ pub struct JointErrors {
 impl JointErrors {
     #[new]
     #[pyo3(signature = (errors, jacobian = None))]
-    fn py_new(py: Python<'_>, errors: &Bound<'_, PyAny>, jacobian: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn py_new(
+        py: Python<'_>,
+        errors: &Bound<'_, PyAny>,
+        jacobian: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let e = FloatArray::extract(py, errors, "errors")?;
         if e.shape.is_empty() || e.shape.len() > 2 {
-            return Err(dimension(py, format!("errors: expected shape (n,) or (N, n), got {}", e.shape_str())));
+            return Err(dimension(
+                py,
+                format!(
+                    "errors: expected shape (n,) or (N, n), got {}",
+                    e.shape_str()
+                ),
+            ));
         }
         let jac = match jacobian.filter(|j| !j.is_none()) {
             None => None,
@@ -230,20 +309,42 @@ impl JointErrors {
                 let mut want = e.shape.clone();
                 want.push(n);
                 if j.shape != want {
-                    let w = FloatArray { shape: want, data: vec![] }.shape_str();
-                    return Err(dimension(py, format!("jacobian: expected shape {w} to match errors {}, got {}", e.shape_str(), j.shape_str())));
+                    let w = FloatArray {
+                        shape: want,
+                        data: vec![],
+                    }
+                    .shape_str();
+                    return Err(dimension(
+                        py,
+                        format!(
+                            "jacobian: expected shape {w} to match errors {}, got {}",
+                            e.shape_str(),
+                            j.shape_str()
+                        ),
+                    ));
                 }
                 Some(j.data)
             }
         };
-        Ok(Self { spec: Spec::Given { shape: e.shape, errors: e.data, jacobian: jac } })
+        Ok(Self {
+            spec: Spec::Given {
+                shape: e.shape,
+                errors: e.data,
+                jacobian: jac,
+            },
+        })
     }
 }
 
 impl JointErrors {
     fn repr(&self) -> String {
         match &self.spec {
-            Spec::Given { shape, jacobian, .. } => format!("JointErrors(shape={shape:?}, jacobian={})", jacobian.is_some()),
+            Spec::Given {
+                shape, jacobian, ..
+            } => format!(
+                "JointErrors(shape={shape:?}, jacobian={})",
+                jacobian.is_some()
+            ),
             _ => "JointErrors()".into(),
         }
     }

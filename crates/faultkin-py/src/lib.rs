@@ -14,13 +14,13 @@ mod ik;
 mod measures;
 mod models;
 mod moments;
-mod reliability;
 mod redundancy;
+mod reliability;
 mod robot;
-mod tolerance;
-mod workspace;
 mod self_motion;
 mod task;
+mod tolerance;
+mod workspace;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -58,7 +58,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reliability::_rel_k_out_of_n, m)?)?;
     m.add_function(wrap_pyfunction!(reliability::_rel_relative, m)?)?;
     m.add_function(wrap_pyfunction!(reliability::_rel_crossover, m)?)?;
-    m.add_function(wrap_pyfunction!(reliability::_rel_unreliability_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(
+        reliability::_rel_unreliability_coefficients,
+        m
+    )?)?;
     m.add_function(wrap_pyfunction!(reliability::_rel_system_at, m)?)?;
     m.add_function(wrap_pyfunction!(reliability::_rel_mttf, m)?)?;
     m.add_function(wrap_pyfunction!(tolerance::_failure_sets, m)?)?;

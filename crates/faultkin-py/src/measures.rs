@@ -16,20 +16,38 @@ fn phi(py: Python<'_>, name: &str) -> PyResult<Phi> {
 /// A 0-based joint or link index; anything but an int in `0..n` is an `InvalidArgumentError`
 /// that names the argument (pyo3's own conversion would raise OverflowError or TypeError).
 fn index(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<usize> {
-    let ty = || obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
+    let ty = || {
+        obj.get_type()
+            .name()
+            .map(|s| s.to_string())
+            .unwrap_or_default()
+    };
     let Ok(v) = obj.extract::<i64>() else {
-        return Err(invalid(py, format!("{what} must be an integer index, got {}", ty())));
+        return Err(invalid(
+            py,
+            format!("{what} must be an integer index, got {}", ty()),
+        ));
     };
     match usize::try_from(v) {
         Ok(u) if u < n => Ok(u),
-        _ => Err(invalid(py, format!("{what} = {v} is out of range for a robot with {n} joints (valid: 0..{})", n - 1))),
+        _ => Err(invalid(
+            py,
+            format!(
+                "{what} = {v} is out of range for a robot with {n} joints (valid: 0..{})",
+                n - 1
+            ),
+        )),
     }
 }
 
 /// The object's moments; `InvalidArgumentError` for anything else (None included).
 fn moments_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyMoments> {
     obj.extract::<PyMoments>().map_err(|_| {
-        let ty = obj.get_type().name().map(|s| s.to_string()).unwrap_or_default();
+        let ty = obj
+            .get_type()
+            .name()
+            .map(|s| s.to_string())
+            .unwrap_or_default();
         invalid(py, format!("moments must be a faultkin.Moments, got {ty}"))
     })
 }
@@ -52,12 +70,17 @@ pub fn point_error<'py>(
     phi: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
-    let (i, k) = (index(py, i, "i (joint index)", rob.n())?, index(py, k, "k (link index)", rob.n())?);
+    let (i, k) = (
+        index(py, i, "i (joint index)", rob.n())?,
+        index(py, k, "k (link index)", rob.n())?,
+    );
     let c = configs(py, q, rob.n())?;
     let r = vector3(py, r, "r")?;
     let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
     let p = self::phi(py, phi)?;
-    let out = detached(py, || batched::point_error(rob, &c.data, c.rows, i, k, &r, &mode, p))?;
+    let out = detached(py, || {
+        batched::point_error(rob, &c.data, c.rows, i, k, &r, &mode, p)
+    })?;
     batch_array(py, out, &c, &[])
 }
 
@@ -78,12 +101,17 @@ pub fn object_measure<'py>(
     phi: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
-    let (i, k) = (index(py, i, "i (joint index)", rob.n())?, index(py, k, "k (link index)", rob.n())?);
+    let (i, k) = (
+        index(py, i, "i (joint index)", rob.n())?,
+        index(py, k, "k (link index)", rob.n())?,
+    );
     let m = moments_arg(py, moments)?.inner;
     let c = configs(py, q, rob.n())?;
     let mode = failure::extract(py, failure)?.resolve(py, rob.n())?;
     let p = self::phi(py, phi)?;
-    let out = detached(py, || batched::object_measure(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
+    let out = detached(py, || {
+        batched::object_measure(rob, &c.data, c.rows, i, k, &m, &mode, p)
+    })?;
     batch_array(py, out, &c, &[])
 }
 
@@ -103,12 +131,17 @@ pub fn object_measure_gradient<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let rob = &robot.inner;
     let n = rob.n();
-    let (i, k) = (index(py, i, "i (joint index)", n)?, index(py, k, "k (link index)", n)?);
+    let (i, k) = (
+        index(py, i, "i (joint index)", n)?,
+        index(py, k, "k (link index)", n)?,
+    );
     let m = moments_arg(py, moments)?.inner;
     let c = configs(py, q, n)?;
     let mode = failure::extract(py, failure)?.resolve(py, n)?;
     let p = self::phi(py, phi)?;
-    let out = detached(py, || batched::object_measure_gradient(rob, &c.data, c.rows, i, k, &m, &mode, p))?;
+    let out = detached(py, || {
+        batched::object_measure_gradient(rob, &c.data, c.rows, i, k, &m, &mode, p)
+    })?;
     batch_array(py, out, &c, &[n])
 }
 
@@ -138,7 +171,9 @@ pub fn measures<'py>(
     let mode = failure::extract(py, failure)?.resolve(py, n)?;
     let objs = read_objects(py, objects, n)?;
     let p = self::phi(py, phi)?;
-    let out = detached(py, || batched::measures(rob, &c.data, c.rows, &mode, &objs, p))?;
+    let out = detached(py, || {
+        batched::measures(rob, &c.data, c.rows, &mode, &objs, p)
+    })?;
     batch_array(py, out, &c, &[n])
 }
 
@@ -175,6 +210,11 @@ pub fn measures_and_gradient<'py>(
     let mode = failure::extract(py, failure)?.resolve(py, n)?;
     let objs = read_objects(py, objects, n)?;
     let p = self::phi(py, phi)?;
-    let (v, g) = detached(py, || batched::measures_gradient(rob, &c.data, c.rows, &mode, &objs, p))?;
-    Ok((batch_array(py, v, &c, &[n])?, batch_array(py, g, &c, &[n, n])?))
+    let (v, g) = detached(py, || {
+        batched::measures_gradient(rob, &c.data, c.rows, &mode, &objs, p)
+    })?;
+    Ok((
+        batch_array(py, v, &c, &[n])?,
+        batch_array(py, g, &c, &[n, n])?,
+    ))
 }

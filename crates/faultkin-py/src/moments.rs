@@ -39,9 +39,20 @@ impl PyMoments {
     #[new]
     #[pyo3(signature = (m = 0.0, h = None, S = None))]
     #[allow(non_snake_case)]
-    fn py_new(py: Python<'_>, m: f64, h: Option<&Bound<'_, PyAny>>, S: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let h = h.map(|h| vector3(py, h, "h")).transpose()?.unwrap_or_default();
-        let s = S.map(|s| matrix3(py, s, "S")).transpose()?.unwrap_or_default();
+    fn py_new(
+        py: Python<'_>,
+        m: f64,
+        h: Option<&Bound<'_, PyAny>>,
+        S: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let h = h
+            .map(|h| vector3(py, h, "h"))
+            .transpose()?
+            .unwrap_or_default();
+        let s = S
+            .map(|s| matrix3(py, s, "S"))
+            .transpose()?
+            .unwrap_or_default();
         Ok(Self::wrap(ok(py, Moments::new(m, h, s))?))
     }
 
@@ -49,24 +60,46 @@ impl PyMoments {
     /// the link frame, uniform weighting ``density``. Exact.
     #[staticmethod]
     #[pyo3(name = "box", signature = (size, center = None, density = 1.0))]
-    fn cuboid(py: Python<'_>, size: &Bound<'_, PyAny>, center: Option<&Bound<'_, PyAny>>, density: f64) -> PyResult<Self> {
+    fn cuboid(
+        py: Python<'_>,
+        size: &Bound<'_, PyAny>,
+        center: Option<&Bound<'_, PyAny>>,
+        density: f64,
+    ) -> PyResult<Self> {
         let size = vector3(py, size, "size")?;
-        let center = center.map(|c| vector3(py, c, "center")).transpose()?.unwrap_or_default();
+        let center = center
+            .map(|c| vector3(py, c, "center"))
+            .transpose()?
+            .unwrap_or_default();
         Ok(Self::wrap(ok(py, Moments::cuboid(size, center, density))?))
     }
 
     /// Solid circular cylinder between end-face centres ``p0`` and ``p1`` (3,) with ``radius``.
     #[staticmethod]
     #[pyo3(signature = (p0, p1, radius, density = 1.0))]
-    fn cylinder(py: Python<'_>, p0: &Bound<'_, PyAny>, p1: &Bound<'_, PyAny>, radius: f64, density: f64) -> PyResult<Self> {
+    fn cylinder(
+        py: Python<'_>,
+        p0: &Bound<'_, PyAny>,
+        p1: &Bound<'_, PyAny>,
+        radius: f64,
+        density: f64,
+    ) -> PyResult<Self> {
         let (p0, p1) = (vector3(py, p0, "p0")?, vector3(py, p1, "p1")?);
-        Ok(Self::wrap(ok(py, Moments::cylinder(p0, p1, radius, density))?))
+        Ok(Self::wrap(ok(
+            py,
+            Moments::cylinder(p0, p1, radius, density),
+        )?))
     }
 
     /// Solid ball of ``radius`` about ``center`` (3,).
     #[staticmethod]
     #[pyo3(signature = (center, radius, density = 1.0))]
-    fn sphere(py: Python<'_>, center: &Bound<'_, PyAny>, radius: f64, density: f64) -> PyResult<Self> {
+    fn sphere(
+        py: Python<'_>,
+        center: &Bound<'_, PyAny>,
+        radius: f64,
+        density: f64,
+    ) -> PyResult<Self> {
         let c = vector3(py, center, "center")?;
         Ok(Self::wrap(ok(py, Moments::sphere(c, radius, density))?))
     }
@@ -75,7 +108,10 @@ impl PyMoments {
     #[staticmethod]
     fn point(py: Python<'_>, m: f64, point: &Bound<'_, PyAny>) -> PyResult<Self> {
         let p = vector3(py, point, "point")?;
-        Ok(Self::wrap(ok(py, Moments::new(m, p * m, p * p.transpose() * m))?))
+        Ok(Self::wrap(ok(
+            py,
+            Moments::new(m, p * m, p * p.transpose() * m),
+        )?))
     }
 
     /// Mass-density weighting from rigid-body data: ``mass`` (kg), centre of mass ``com`` (3,)
@@ -90,9 +126,18 @@ impl PyMoments {
         inertia: Option<&Bound<'_, PyAny>>,
         density: f64,
     ) -> PyResult<Self> {
-        let com = com.map(|c| vector3(py, c, "com")).transpose()?.unwrap_or_default();
-        let inertia = inertia.map(|i| matrix3(py, i, "inertia")).transpose()?.unwrap_or_default();
-        Ok(Self::wrap(ok(py, Moments::from_inertial(mass, com, inertia, density))?))
+        let com = com
+            .map(|c| vector3(py, c, "com"))
+            .transpose()?
+            .unwrap_or_default();
+        let inertia = inertia
+            .map(|i| matrix3(py, i, "inertia"))
+            .transpose()?
+            .unwrap_or_default();
+        Ok(Self::wrap(ok(
+            py,
+            Moments::from_inertial(mass, com, inertia, density),
+        )?))
     }
 
     /// Exact moments of a closed triangle mesh (a ``trimesh.Trimesh`` or a mesh file path),
@@ -104,12 +149,17 @@ impl PyMoments {
     fn from_mesh(py: Python<'_>, mesh: &Bound<'_, PyAny>, density: f64) -> PyResult<Self> {
         let helper = py.import("faultkin._mesh")?;
         let result = helper.call_method1("mesh_moments", (mesh,))?;
-        let tuple = result.cast::<PyTuple>().map_err(|_| invalid(py, "mesh_moments must return (m, h, S)"))?;
+        let tuple = result
+            .cast::<PyTuple>()
+            .map_err(|_| invalid(py, "mesh_moments must return (m, h, S)"))?;
         let m: f64 = tuple.get_item(0)?.extract()?;
         let h = vector3(py, &tuple.get_item(1)?, "mesh h")?;
         let s = matrix3(py, &tuple.get_item(2)?, "mesh S")?;
         if !density.is_finite() {
-            return Err(invalid(py, format!("density must be finite, got {density}")));
+            return Err(invalid(
+                py,
+                format!("density must be finite, got {density}"),
+            ));
         }
         Ok(Self::wrap(ok(py, Moments::new(m, h, s))? * density))
     }
@@ -141,7 +191,10 @@ impl PyMoments {
     /// Centroid ``h / m`` (3,), or None for zero weight.
     #[getter]
     fn centroid<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.inner.centroid().map(|c| vec3_array(py, &c)).transpose()
+        self.inner
+            .centroid()
+            .map(|c| vec3_array(py, &c))
+            .transpose()
     }
 
     /// The same object expressed in the parent frame of the rigid transform ``T`` (4, 4):
@@ -168,7 +221,10 @@ impl PyMoments {
 
     fn __mul__(&self, py: Python<'_>, w: f64) -> PyResult<Self> {
         if !w.is_finite() {
-            return Err(invalid(py, format!("Moments can only be scaled by a finite number, got {w}")));
+            return Err(invalid(
+                py,
+                format!("Moments can only be scaled by a finite number, got {w}"),
+            ));
         }
         Ok(Self::wrap(self.inner * w))
     }
@@ -178,32 +234,52 @@ impl PyMoments {
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.extract::<PyMoments>().map(|o| o.inner == self.inner).unwrap_or(false)
+        other
+            .extract::<PyMoments>()
+            .map(|o| o.inner == self.inner)
+            .unwrap_or(false)
     }
 
     /// ``(m, h, S)`` for pickling.
-    fn __getnewargs__<'py>(&self, py: Python<'py>) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn __getnewargs__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         Ok((self.inner.m, self.h(py)?, self.s(py)?))
     }
 
     fn __repr__(&self) -> String {
         let h = self.inner.h;
-        format!("Moments(m={:.6e}, h=[{:.6e}, {:.6e}, {:.6e}])", self.inner.m, h.x, h.y, h.z)
+        format!(
+            "Moments(m={:.6e}, h=[{:.6e}, {:.6e}, {:.6e}])",
+            self.inner.m, h.x, h.y, h.z
+        )
     }
 }
 
 /// Reads an objects sequence (length n, entries Moments or None) into the core's form.
 pub fn objects(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Moments>> {
     if obj.is_none() {
-        return Err(invalid(py, "objects must be a sequence of Moments or None, one per link"));
+        return Err(invalid(
+            py,
+            "objects must be a sequence of Moments or None, one per link",
+        ));
     }
     if let Ok(m) = obj.extract::<PyMoments>() {
         let _ = m;
         return Err(invalid(py, format!("objects must be a sequence of length {n} (one Moments or None per link), got a single Moments")));
     }
-    let len = obj.len().map_err(|_| invalid(py, "objects must be a sequence of Moments or None, one per link"))?;
+    let len = obj.len().map_err(|_| {
+        invalid(
+            py,
+            "objects must be a sequence of Moments or None, one per link",
+        )
+    })?;
     if len != n {
-        return Err(crate::errors::dimension(py, format!("objects: expected {n} entries (one Moments or None per link), got {len}")));
+        return Err(crate::errors::dimension(
+            py,
+            format!("objects: expected {n} entries (one Moments or None per link), got {len}"),
+        ));
     }
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
@@ -211,9 +287,18 @@ pub fn objects(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec
         if item.is_none() {
             out.push(Moments::zero());
         } else {
-            let m = item
-                .extract::<PyMoments>()
-                .map_err(|_| invalid(py, format!("objects[{k}] must be a Moments or None, got {}", item.get_type().name().map(|s| s.to_string()).unwrap_or_default())))?;
+            let m = item.extract::<PyMoments>().map_err(|_| {
+                invalid(
+                    py,
+                    format!(
+                        "objects[{k}] must be a Moments or None, got {}",
+                        item.get_type()
+                            .name()
+                            .map(|s| s.to_string())
+                            .unwrap_or_default()
+                    ),
+                )
+            })?;
             out.push(m.inner);
         }
     }

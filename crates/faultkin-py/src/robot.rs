@@ -8,7 +8,9 @@ use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array, batch_array, configs, transform, transform_array, transform_from_rows, FloatArray};
+use crate::convert::{
+    array, batch_array, configs, transform, transform_array, transform_from_rows, FloatArray,
+};
 use crate::errors::{detached, dimension, invalid, ok};
 use crate::moments::{objects as read_objects, PyMoments};
 
@@ -34,31 +36,65 @@ pub struct PyRobot {
 
 impl PyRobot {
     fn with_inner(&self, inner: Robot) -> Self {
-        Self { inner: Arc::new(inner), object_sets: self.object_sets.clone() }
+        Self {
+            inner: Arc::new(inner),
+            object_sets: self.object_sets.clone(),
+        }
     }
 
     /// Wraps a core robot with no object sets.
     pub fn from_core(inner: Robot) -> Self {
-        Self { inner: Arc::new(inner), object_sets: BTreeMap::new() }
+        Self {
+            inner: Arc::new(inner),
+            object_sets: BTreeMap::new(),
+        }
     }
 }
 
 fn parse_types(py: Python<'_>, types: &str, n: usize) -> PyResult<Vec<JointType>> {
-    let t: Vec<JointType> = ok(py, types.chars().map(JointType::from_letter).collect::<faultkin::Result<_>>())?;
+    let t: Vec<JointType> = ok(
+        py,
+        types
+            .chars()
+            .map(JointType::from_letter)
+            .collect::<faultkin::Result<_>>(),
+    )?;
     if t.len() != n {
-        return Err(dimension(py, format!("joint_types: expected {n} letters (one per joint), got {:?} ({} letters)", types, t.len())));
+        return Err(dimension(
+            py,
+            format!(
+                "joint_types: expected {n} letters (one per joint), got {:?} ({} letters)",
+                types,
+                t.len()
+            ),
+        ));
     }
     Ok(t)
 }
 
-fn per_joint(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize, item: &[usize]) -> PyResult<Option<Vec<f64>>> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+fn per_joint(
+    py: Python<'_>,
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+    n: usize,
+    item: &[usize],
+) -> PyResult<Option<Vec<f64>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
     let a = FloatArray::extract(py, obj, what)?;
     let mut want = vec![n];
     want.extend_from_slice(item);
     if a.shape != want {
-        let w = FloatArray { shape: want, data: vec![] }.shape_str();
-        return Err(dimension(py, format!("{what}: expected shape {w}, got {}", a.shape_str())));
+        let w = FloatArray {
+            shape: want,
+            data: vec![],
+        }
+        .shape_str();
+        return Err(dimension(
+            py,
+            format!("{what}: expected shape {w}, got {}", a.shape_str()),
+        ));
     }
     Ok(Some(a.data))
 }
@@ -85,8 +121,12 @@ impl Extras {
             let inertials: Vec<Inertial> = (0..n)
                 .map(|k| Inertial {
                     mass: self.masses.as_ref().map_or(0.0, |m| m[k]),
-                    com: self.coms.as_ref().map_or(Vector3::zeros(), |c| Vector3::new(c[3 * k], c[3 * k + 1], c[3 * k + 2])),
-                    inertia: self.inertias.as_ref().map_or(Matrix3::zeros(), |i| Matrix3::from_row_slice(&i[9 * k..9 * k + 9])),
+                    com: self.coms.as_ref().map_or(Vector3::zeros(), |c| {
+                        Vector3::new(c[3 * k], c[3 * k + 1], c[3 * k + 2])
+                    }),
+                    inertia: self.inertias.as_ref().map_or(Matrix3::zeros(), |i| {
+                        Matrix3::from_row_slice(&i[9 * k..9 * k + 9])
+                    }),
                 })
                 .collect();
             robot = ok(py, robot.with_inertials(&inertials))?;
@@ -99,7 +139,10 @@ impl Extras {
         }
         if let Some(names) = self.joint_names {
             if names.len() != n {
-                return Err(dimension(py, format!("joint_names: expected {n} names, got {}", names.len())));
+                return Err(dimension(
+                    py,
+                    format!("joint_names: expected {n} names, got {}", names.len()),
+                ));
             }
             for (j, name) in robot.joints.iter_mut().zip(names) {
                 j.name = name;
@@ -107,7 +150,14 @@ impl Extras {
         }
         if let Some(names) = self.link_names {
             if names.len() != n + 1 {
-                return Err(dimension(py, format!("link_names: expected {} names (base and one per link), got {}", n + 1, names.len())));
+                return Err(dimension(
+                    py,
+                    format!(
+                        "link_names: expected {} names (base and one per link), got {}",
+                        n + 1,
+                        names.len()
+                    ),
+                ));
             }
             robot.link_names = names;
         }
@@ -132,7 +182,13 @@ fn extras(
         Some(q) => {
             let a = FloatArray::extract(py, q, "qlim")?;
             if a.shape != [2, n] {
-                return Err(dimension(py, format!("qlim: expected shape (2, {n}) (row 0 lower, row 1 upper), got {}", a.shape_str())));
+                return Err(dimension(
+                    py,
+                    format!(
+                        "qlim: expected shape (2, {n}) (row 0 lower, row 1 upper), got {}",
+                        a.shape_str()
+                    ),
+                ));
             }
             Some(a.data)
         }
@@ -142,8 +198,14 @@ fn extras(
         masses: per_joint(py, masses, "masses", n, &[])?,
         coms: per_joint(py, coms, "coms", n, &[3])?,
         inertias: per_joint(py, inertias, "inertias", n, &[3, 3])?,
-        base: base.filter(|o| !o.is_none()).map(|b| transform(py, b, "base")).transpose()?,
-        tool: tool.filter(|o| !o.is_none()).map(|t| transform(py, t, "tool")).transpose()?,
+        base: base
+            .filter(|o| !o.is_none())
+            .map(|b| transform(py, b, "base"))
+            .transpose()?,
+        tool: tool
+            .filter(|o| !o.is_none())
+            .map(|t| transform(py, t, "tool"))
+            .transpose()?,
         joint_names,
         link_names,
     })
@@ -184,12 +246,37 @@ impl PyRobot {
         let conv = match convention {
             "standard" | "paul" | "std" => DhConvention::Standard,
             "modified" | "craig" | "mdh" => DhConvention::Modified,
-            other => return Err(invalid(py, format!("convention must be \"standard\" or \"modified\", got {other:?}"))),
+            other => {
+                return Err(invalid(
+                    py,
+                    format!("convention must be \"standard\" or \"modified\", got {other:?}"),
+                ))
+            }
         };
         let types = parse_types(py, joint_types.unwrap_or(&"R".repeat(n)), n)?;
-        let dh_rows: Vec<DhRow> = a.data.chunks(4).map(|r| DhRow { a: r[0], d: r[1], alpha: r[2], theta: r[3] }).collect();
+        let dh_rows: Vec<DhRow> = a
+            .data
+            .chunks(4)
+            .map(|r| DhRow {
+                a: r[0],
+                d: r[1],
+                alpha: r[2],
+                theta: r[3],
+            })
+            .collect();
         let robot = ok(py, Robot::from_dh(name, &dh_rows, &types, conv))?;
-        let ex = extras(py, n, qlim, masses, coms, inertias, base, tool, joint_names, link_names)?;
+        let ex = extras(
+            py,
+            n,
+            qlim,
+            masses,
+            coms,
+            inertias,
+            base,
+            tool,
+            joint_names,
+            link_names,
+        )?;
         let robot = ex.apply(py, robot)?;
         Ok(Self::from_core(robot))
     }
@@ -218,7 +305,10 @@ impl PyRobot {
     ) -> PyResult<Self> {
         let n = joint_types.chars().count();
         if n == 0 {
-            return Err(py_model_error(py, "a robot needs at least one joint (joint_types is empty)"));
+            return Err(py_model_error(
+                py,
+                "a robot needs at least one joint (joint_types is empty)",
+            ));
         }
         let types = parse_types(py, joint_types, n)?;
         let origins = per_joint(py, Some(origins), "origins", n, &[4, 4])?.unwrap_or_default();
@@ -226,12 +316,21 @@ impl PyRobot {
         let after = per_joint(py, after, "after", n, &[4, 4])?;
         let mut joints = Vec::with_capacity(n);
         for k in 0..n {
-            let before = transform_from_rows(py, &origins[16 * k..16 * k + 16], &format!("origins[{k}]"))?;
+            let before =
+                transform_from_rows(py, &origins[16 * k..16 * k + 16], &format!("origins[{k}]"))?;
             let aft = match &after {
-                Some(a) => transform_from_rows(py, &a[16 * k..16 * k + 16], &format!("after[{k}]"))?,
+                Some(a) => {
+                    transform_from_rows(py, &a[16 * k..16 * k + 16], &format!("after[{k}]"))?
+                }
                 None => IsometryMatrix3::identity(),
             };
-            let axis = ok(py, Robot::unit_axis(&format!("axes[{k}]"), Vector3::new(axes[3 * k], axes[3 * k + 1], axes[3 * k + 2])))?;
+            let axis = ok(
+                py,
+                Robot::unit_axis(
+                    &format!("axes[{k}]"),
+                    Vector3::new(axes[3 * k], axes[3 * k + 1], axes[3 * k + 2]),
+                ),
+            )?;
             joints.push(Joint {
                 name: format!("joint{}", k + 1),
                 kind: types[k],
@@ -242,8 +341,27 @@ impl PyRobot {
                 inertial: Inertial::default(),
             });
         }
-        let robot = ok(py, Robot::new(name, joints, IsometryMatrix3::identity(), IsometryMatrix3::identity()))?;
-        let ex = extras(py, n, qlim, masses, coms, inertias, base, tool, joint_names, link_names)?;
+        let robot = ok(
+            py,
+            Robot::new(
+                name,
+                joints,
+                IsometryMatrix3::identity(),
+                IsometryMatrix3::identity(),
+            ),
+        )?;
+        let ex = extras(
+            py,
+            n,
+            qlim,
+            masses,
+            coms,
+            inertias,
+            base,
+            tool,
+            joint_names,
+            link_names,
+        )?;
         let robot = ex.apply(py, robot)?;
         Ok(Self::from_core(robot))
     }
@@ -301,14 +419,24 @@ impl PyRobot {
     /// Link centres of mass in their link frames (n, 3), m.
     #[getter]
     fn coms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v: Vec<f64> = self.inner.joints.iter().flat_map(|j| j.inertial.com.as_slice().to_vec()).collect();
+        let v: Vec<f64> = self
+            .inner
+            .joints
+            .iter()
+            .flat_map(|j| j.inertial.com.as_slice().to_vec())
+            .collect();
         array(py, v, &[self.inner.n(), 3])
     }
 
     /// Link inertia tensors about their centres of mass, link-frame axes (n, 3, 3), kg m².
     #[getter]
     fn inertias<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v: Vec<f64> = self.inner.joints.iter().flat_map(|j| j.inertial.inertia.transpose().as_slice().to_vec()).collect();
+        let v: Vec<f64> = self
+            .inner
+            .joints
+            .iter()
+            .flat_map(|j| j.inertial.inertia.transpose().as_slice().to_vec())
+            .collect();
         array(py, v, &[self.inner.n(), 3, 3])
     }
 
@@ -327,8 +455,13 @@ impl PyRobot {
     /// The DH table this robot was built from as ``(convention, rows (n, 4))``, or None.
     #[getter]
     fn dh<'py>(&self, py: Python<'py>) -> PyResult<Option<(String, Bound<'py, PyAny>)>> {
-        let Some((conv, rows)) = &self.inner.dh else { return Ok(None) };
-        let v: Vec<f64> = rows.iter().flat_map(|r| [r.a, r.d, r.alpha, r.theta]).collect();
+        let Some((conv, rows)) = &self.inner.dh else {
+            return Ok(None);
+        };
+        let v: Vec<f64> = rows
+            .iter()
+            .flat_map(|r| [r.a, r.d, r.alpha, r.theta])
+            .collect();
         let name = match conv {
             DhConvention::Standard => "standard",
             DhConvention::Modified => "modified",
@@ -395,14 +528,30 @@ impl PyRobot {
 
     /// A copy with other joint limits ``qlim`` (2, n).
     fn with_qlim(&self, py: Python<'_>, qlim: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let ex = extras(py, self.inner.n(), Some(qlim), None, None, None, None, None, None, None)?;
+        let ex = extras(
+            py,
+            self.inner.n(),
+            Some(qlim),
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+        )?;
         let r = ex.apply(py, (*self.inner).clone())?;
         Ok(self.with_inner(r))
     }
 
     /// A copy that carries the objects sequence ``objects`` (n entries, Moments or None, at
     /// density 1) under the name ``source`` (e.g. "collision"), for :meth:`link_objects`.
-    fn with_objects(&self, py: Python<'_>, source: &str, objects: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn with_objects(
+        &self,
+        py: Python<'_>,
+        source: &str,
+        objects: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         if source == "inertial" {
             return Err(invalid(py, "the \"inertial\" objects are derived from the link inertials and cannot be replaced"));
         }
@@ -430,9 +579,17 @@ impl PyRobot {
     /// ``source`` scaled by ``density``; "inertial" gives the mass-density weighting of the link
     /// inertials (``Moments.from_inertial`` per link, None for massless links).
     #[pyo3(signature = (source = "collision", density = 1.0))]
-    fn link_objects(&self, py: Python<'_>, source: &str, density: f64) -> PyResult<Vec<Option<PyMoments>>> {
+    fn link_objects(
+        &self,
+        py: Python<'_>,
+        source: &str,
+        density: f64,
+    ) -> PyResult<Vec<Option<PyMoments>>> {
         if !density.is_finite() {
-            return Err(invalid(py, format!("density must be finite, got {density}")));
+            return Err(invalid(
+                py,
+                format!("density must be finite, got {density}"),
+            ));
         }
         if source == "inertial" {
             return self
@@ -444,15 +601,25 @@ impl PyRobot {
                     if i.mass == 0.0 {
                         return Ok(None);
                     }
-                    Ok(Some(PyMoments::wrap(ok(py, Moments::from_inertial(i.mass, i.com, i.inertia, density))?)))
+                    Ok(Some(PyMoments::wrap(ok(
+                        py,
+                        Moments::from_inertial(i.mass, i.com, i.inertia, density),
+                    )?)))
                 })
                 .collect();
         }
         match self.object_sets.get(source) {
-            Some(seq) => Ok(seq.iter().map(|m| m.map(|m| PyMoments::wrap(m * density))).collect()),
+            Some(seq) => Ok(seq
+                .iter()
+                .map(|m| m.map(|m| PyMoments::wrap(m * density)))
+                .collect()),
             None => Err(invalid(
                 py,
-                format!("robot {:?} has no {source:?} objects; it has: {}", self.inner.name, self.object_sources().join(", ")),
+                format!(
+                    "robot {:?} has no {source:?} objects; it has: {}",
+                    self.inner.name,
+                    self.object_sources().join(", ")
+                ),
             )),
         }
     }
@@ -461,11 +628,18 @@ impl PyRobot {
     /// back with the same kinematics, limits, inertials and object sets.
     fn to_toml(slf: &Bound<'_, Self>) -> PyResult<String> {
         let py = slf.py();
-        py.import("faultkin.robotfile")?.call_method1("to_toml", (slf,))?.extract()
+        py.import("faultkin.robotfile")?
+            .call_method1("to_toml", (slf,))?
+            .extract()
     }
 
     fn __repr__(&self) -> String {
-        format!("Robot(name={:?}, n={}, joint_types={:?})", self.inner.name, self.inner.n(), self.inner.joint_types())
+        format!(
+            "Robot(name={:?}, n={}, joint_types={:?})",
+            self.inner.name,
+            self.inner.n(),
+            self.inner.joint_types()
+        )
     }
 }
 

@@ -21,7 +21,13 @@ fn targets(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<IsometryMatri
             .enumerate()
             .map(|(i, c)| transform_from_rows(py, c, &format!("path sample {i}")))
             .collect(),
-        _ => Err(dimension(py, format!("path samples: expected shape (N, 4, 4), got {}", a.shape_str()))),
+        _ => Err(dimension(
+            py,
+            format!(
+                "path samples: expected shape (N, 4, 4), got {}",
+                a.shape_str()
+            ),
+        )),
     }
 }
 
@@ -29,11 +35,19 @@ fn rows(py: Python<'_>, rows: Vec<usize>) -> PyResult<TaskRows> {
     ok(py, TaskRows::new(&rows))
 }
 
-fn matrix(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str, cols: usize) -> PyResult<(usize, Vec<f64>)> {
+fn matrix(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    cols: usize,
+) -> PyResult<(usize, Vec<f64>)> {
     let a = FloatArray::extract(py, obj, what)?;
     match a.shape.as_slice() {
         [r, c] if *c == cols => Ok((*r, a.data)),
-        _ => Err(dimension(py, format!("{what}: expected shape (N, {cols}), got {}", a.shape_str()))),
+        _ => Err(dimension(
+            py,
+            format!("{what}: expected shape (N, {cols}), got {}", a.shape_str()),
+        )),
     }
 }
 
@@ -61,14 +75,22 @@ pub fn _preimage<'py>(
     if !(step.is_finite() && step > 0.0) {
         return Err(invalid(py, format!("step must be positive, got {step}")));
     }
-    let opts = TraceOptions { step, qlim, ..TraceOptions::default() };
+    let opts = TraceOptions {
+        step,
+        qlim,
+        ..TraceOptions::default()
+    };
     let sheets = detached(py, || task::preimage(r, &tr, &t, n_beta, &seeds, &opts))?;
     let n_alpha = t.len();
     sheets
         .into_iter()
         .map(|s| {
             let thetas = array(py, s.thetas, &[n_alpha, n_beta, n])?;
-            let valid = s.valid.into_pyarray(py).reshape([n_alpha, n_beta])?.into_any();
+            let valid = s
+                .valid
+                .into_pyarray(py)
+                .reshape([n_alpha, n_beta])?
+                .into_any();
             Ok((thetas, valid, s.closed))
         })
         .collect()
@@ -99,15 +121,46 @@ pub fn _acceptability<'py>(
     let th = FloatArray::extract(py, thetas, "thetas")?;
     let (n_alpha, n_beta) = match th.shape.as_slice() {
         [a, b, c] if *a == t.len() && *c == n => (*a, *b),
-        _ => return Err(dimension(py, format!("thetas: expected shape ({}, n_beta, {n}), got {}", t.len(), th.shape_str()))),
+        _ => {
+            return Err(dimension(
+                py,
+                format!(
+                    "thetas: expected shape ({}, n_beta, {n}), got {}",
+                    t.len(),
+                    th.shape_str()
+                ),
+            ))
+        }
     };
     if valid.len() != n_alpha * n_beta {
-        return Err(dimension(py, format!("valid: expected {} entries, got {}", n_alpha * n_beta, valid.len())));
+        return Err(dimension(
+            py,
+            format!(
+                "valid: expected {} entries, got {}",
+                n_alpha * n_beta,
+                valid.len()
+            ),
+        ));
     }
-    let sheet = task::PreimageSheet { thetas: th.data, valid, closed };
-    let opts = AcceptOptions { singular_det, max_jump, qlim, exact, ..AcceptOptions::default() };
-    let (codes, dets) = detached(py, || task::acceptability(r, &tr, &t, &sheet, n_beta, frozen, &opts))?;
-    let codes = codes.into_pyarray(py).reshape([n_alpha, n_beta])?.into_any();
+    let sheet = task::PreimageSheet {
+        thetas: th.data,
+        valid,
+        closed,
+    };
+    let opts = AcceptOptions {
+        singular_det,
+        max_jump,
+        qlim,
+        exact,
+        ..AcceptOptions::default()
+    };
+    let (codes, dets) = detached(py, || {
+        task::acceptability(r, &tr, &t, &sheet, n_beta, frozen, &opts)
+    })?;
+    let codes = codes
+        .into_pyarray(py)
+        .reshape([n_alpha, n_beta])?
+        .into_any();
     Ok((codes, array(py, dets, &[n_alpha, n_beta])?))
 }
 
@@ -132,12 +185,35 @@ pub fn _follow_rod(
     let t = targets(py, samples)?;
     let tr = rows(py, task_rows)?;
     if q0.len() != n || frozen >= n || start >= t.len() {
-        return Err(invalid(py, format!("follow_rod: need q0 of length {n}, frozen < {n}, start < {}", t.len())));
+        return Err(invalid(
+            py,
+            format!(
+                "follow_rod: need q0 of length {n}, frozen < {n}, start < {}",
+                t.len()
+            ),
+        ));
     }
-    let opts = AcceptOptions { singular_det, max_jump, qlim, ..AcceptOptions::default() };
+    let opts = AcceptOptions {
+        singular_det,
+        max_jump,
+        qlim,
+        ..AcceptOptions::default()
+    };
     let mut solver = task::TaskSolver::new(r, &tr);
     let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
-    Ok(task::follow_rod(r, &tr, &t, start, &q0, frozen, &opts, &mut solver, &mut q, &mut dq).map_or(-1, |l| l as i64))
+    Ok(task::follow_rod(
+        r,
+        &tr,
+        &t,
+        start,
+        &q0,
+        frozen,
+        &opts,
+        &mut solver,
+        &mut q,
+        &mut dq,
+    )
+    .map_or(-1, |l| l as i64))
 }
 
 /// Projects each row of `qs` (N, n) onto the path sample `indices[r]` by minimum-norm Newton
@@ -157,19 +233,33 @@ pub fn _project_to_path<'py>(
     let tr = rows(py, task_rows)?;
     let (count, mut q) = matrix(py, qs, "q", n)?;
     if indices.len() != count || indices.iter().any(|&i| i >= t.len()) {
-        return Err(invalid(py, format!("indices: need {count} sample indices below {}", t.len())));
+        return Err(invalid(
+            py,
+            format!("indices: need {count} sample indices below {}", t.len()),
+        ));
     }
     let mut converged = vec![0.0; count];
     detached(py, || {
         let mut solver = task::TaskSolver::new(r, &tr);
         let mut dq = vec![0.0; n];
         for (row, (qi, c)) in q.chunks_mut(n).zip(converged.iter_mut()).enumerate() {
-            let ok = solver.project(r, qi, &tr, &t[indices[row]], None, &NewtonOptions::default(), &mut dq);
+            let ok = solver.project(
+                r,
+                qi,
+                &tr,
+                &t[indices[row]],
+                None,
+                &NewtonOptions::default(),
+                &mut dq,
+            );
             *c = if ok { 1.0 } else { 0.0 };
         }
         Ok(())
     })?;
-    Ok((array(py, q, &[count, n])?, converged.iter().map(|&c| c > 0.5).collect()))
+    Ok((
+        array(py, q, &[count, n])?,
+        converged.iter().map(|&c| c > 0.5).collect(),
+    ))
 }
 
 /// Runs the PK eq. (14) controller; returns a dict of times, q, error, alpha, completed.
@@ -202,16 +292,40 @@ pub fn _simulate<'py>(
     let need = |o: Option<&Bound<'py, PyAny>>, what: &str| -> PyResult<Vec<f64>> {
         match o {
             Some(o) => Ok(matrix(py, o, what, n)?.1),
-            None => Err(invalid(py, format!("secondary {secondary:?} needs `{what}`"))),
+            None => Err(invalid(
+                py,
+                format!("secondary {secondary:?} needs `{what}`"),
+            )),
         }
     };
     let sec = match secondary {
         "none" | "pinv" => Secondary::None,
-        "track" => Secondary::Track { thetas: need(planned, "planned")?, gain },
-        "intervals" => Secondary::Intervals { lower: need(lower, "lower")?, upper: need(upper, "upper")?, gain },
-        other => return Err(invalid(py, format!("secondary must be \"none\", \"track\" or \"intervals\", got {other:?}"))),
+        "track" => Secondary::Track {
+            thetas: need(planned, "planned")?,
+            gain,
+        },
+        "intervals" => Secondary::Intervals {
+            lower: need(lower, "lower")?,
+            upper: need(upper, "upper")?,
+            gain,
+        },
+        other => {
+            return Err(invalid(
+                py,
+                format!("secondary must be \"none\", \"track\" or \"intervals\", got {other:?}"),
+            ))
+        }
     };
-    let opts = SimOptions { dt, duration, settle, failure, max_speed, track_tol, final_tol, damping };
+    let opts = SimOptions {
+        dt,
+        duration,
+        settle,
+        failure,
+        max_speed,
+        track_tol,
+        final_tol,
+        damping,
+    };
     let res = detached(py, || control::simulate(r, &tr, &t, &q0, &sec, &opts))?;
     let steps = res.times.len();
     let d = PyDict::new(py);

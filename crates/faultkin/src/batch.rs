@@ -20,14 +20,25 @@ fn requested_threads() -> Option<usize> {
 
 fn pool(threads: usize) -> Option<&'static rayon::ThreadPool> {
     static POOL: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
-    POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok())
-        .as_ref()
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .ok()
+    })
+    .as_ref()
 }
 
 /// Fills `out` (rows × `width`) by calling `f(workspace, row, out_row)` for each row, with one
 /// workspace per worker made by `init`. Stops at the first error (the lowest failing row's error
 /// is not guaranteed when run in parallel; any one of them is returned).
-pub fn for_each_row<W, I, F>(rows: usize, width: usize, out: &mut [f64], init: I, f: F) -> Result<()>
+pub fn for_each_row<W, I, F>(
+    rows: usize,
+    width: usize,
+    out: &mut [f64],
+    init: I,
+    f: F,
+) -> Result<()>
 where
     I: Fn() -> W + Sync + Send,
     F: Fn(&mut W, usize, &mut [f64]) -> Result<()> + Sync + Send,
@@ -76,7 +87,11 @@ where
     let threads = requested_threads();
     if rows < PARALLEL_MIN_ROWS || threads == Some(1) {
         let mut ws = init();
-        for (row, (a, b)) in out_a.chunks_mut(width_a).zip(out_b.chunks_mut(width_b)).enumerate() {
+        for (row, (a, b)) in out_a
+            .chunks_mut(width_a)
+            .zip(out_b.chunks_mut(width_b))
+            .enumerate()
+        {
             f(&mut ws, row, a, b)?;
         }
         return Ok(());

@@ -23,7 +23,11 @@ fn check_batch(robot: &Robot, qs: &[f64], rows: usize) -> Result<()> {
     // Named here with its row, which the per-row check inside a batch cannot know.
     if let Some(p) = qs.iter().position(|v| !v.is_finite()) {
         let n = robot.n();
-        let what = if rows == 1 { format!("q[{p}]") } else { format!("q[{}, {}]", p / n, p % n) };
+        let what = if rows == 1 {
+            format!("q[{p}]")
+        } else {
+            format!("q[{}, {}]", p / n, p % n)
+        };
         return Err(FaultkinError::NotFinite { what, value: qs[p] });
     }
     Ok(())
@@ -60,11 +64,17 @@ pub fn fkine(robot: &Robot, qs: &[f64], rows: usize) -> Result<Vec<f64>> {
     check_batch(robot, qs, rows)?;
     let n = robot.n();
     let mut out = vec![0.0; rows * 16];
-    for_each_row(rows, 16, &mut out, || Kinematics::workspace(robot), |kin, r, o| {
-        kin.update(robot, row(qs, n, r))?;
-        write_transform(&kin.tip, o);
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        16,
+        &mut out,
+        || Kinematics::workspace(robot),
+        |kin, r, o| {
+            kin.update(robot, row(qs, n, r))?;
+            write_transform(&kin.tip, o);
+            Ok(())
+        },
+    )?;
     Ok(out)
 }
 
@@ -74,13 +84,19 @@ pub fn frames(robot: &Robot, qs: &[f64], rows: usize) -> Result<Vec<f64>> {
     let n = robot.n();
     let width = (n + 1) * 16;
     let mut out = vec![0.0; rows * width];
-    for_each_row(rows, width, &mut out, || Kinematics::workspace(robot), |kin, r, o| {
-        kin.update(robot, row(qs, n, r))?;
-        for (k, f) in kin.frames.iter().enumerate() {
-            write_transform(f, &mut o[16 * k..16 * (k + 1)]);
-        }
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        width,
+        &mut out,
+        || Kinematics::workspace(robot),
+        |kin, r, o| {
+            kin.update(robot, row(qs, n, r))?;
+            for (k, f) in kin.frames.iter().enumerate() {
+                write_transform(f, &mut o[16 * k..16 * (k + 1)]);
+            }
+            Ok(())
+        },
+    )?;
     Ok(out)
 }
 
@@ -130,7 +146,12 @@ pub fn errors(robot: &Robot, qs: &[f64], rows: usize, failure: &FailureMode) -> 
 }
 
 /// Jacobians of the joint errors, `rows × n × n`, `[i][j] = ∂q̃_i/∂q_j`.
-pub fn error_jacobian(robot: &Robot, qs: &[f64], rows: usize, failure: &FailureMode) -> Result<Vec<f64>> {
+pub fn error_jacobian(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    failure: &FailureMode,
+) -> Result<Vec<f64>> {
     check_batch(robot, qs, rows)?;
     failure.validate(robot)?;
     check_failure_rows(failure, rows)?;
@@ -165,11 +186,17 @@ pub fn measures(
     check_failure_rows(failure, rows)?;
     let n = robot.n();
     let mut out = vec![0.0; rows * n];
-    for_each_row(rows, n, &mut out, || Evaluator::new(robot), |ev, r, o| {
-        ev.update_errors(robot, row(qs, n, r), failure, r)?;
-        ev.measures_into(robot, objects, phi, o);
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        n,
+        &mut out,
+        || Evaluator::new(robot),
+        |ev, r, o| {
+            ev.update_errors(robot, row(qs, n, r), failure, r)?;
+            ev.measures_into(robot, objects, phi, o);
+            Ok(())
+        },
+    )?;
     Ok(out)
 }
 
@@ -189,11 +216,17 @@ pub fn measures_gradient(
     let n = robot.n();
     let mut values = vec![0.0; rows * n];
     let mut grads = vec![0.0; rows * n * n];
-    for_each_row2(rows, (n, &mut values), (n * n, &mut grads), || Evaluator::new(robot), |ev, r, v, g| {
-        ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
-        ev.measures_gradient_into(robot, objects, phi, v, g);
-        Ok(())
-    })?;
+    for_each_row2(
+        rows,
+        (n, &mut values),
+        (n * n, &mut grads),
+        || Evaluator::new(robot),
+        |ev, r, v, g| {
+            ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
+            ev.measures_gradient_into(robot, objects, phi, v, g);
+            Ok(())
+        },
+    )?;
     Ok((values, grads))
 }
 
@@ -213,11 +246,18 @@ pub fn object_measure(
     check_failure_rows(failure, rows)?;
     let n = robot.n();
     let mut out = vec![0.0; rows];
-    for_each_row(rows, 1, &mut out, || Evaluator::new(robot), |ev, r, o| {
-        ev.update_errors(robot, row(qs, n, r), failure, r)?;
-        o[0] = measure::object_measure(robot, &ev.kin, i, k, obj, ev.errors[i.min(n - 1)], phi)?;
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        1,
+        &mut out,
+        || Evaluator::new(robot),
+        |ev, r, o| {
+            ev.update_errors(robot, row(qs, n, r), failure, r)?;
+            o[0] =
+                measure::object_measure(robot, &ev.kin, i, k, obj, ev.errors[i.min(n - 1)], phi)?;
+            Ok(())
+        },
+    )?;
     Ok(out)
 }
 
@@ -237,12 +277,28 @@ pub fn object_measure_gradient(
     check_failure_rows(failure, rows)?;
     let n = robot.n();
     let mut out = vec![0.0; rows * n];
-    for_each_row(rows, n, &mut out, || Evaluator::new(robot), |ev, r, o| {
-        ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
-        let ii = i.min(n - 1);
-        let err_grad = &ev.error_jacobian[ii * n..(ii + 1) * n];
-        measure::object_measure_gradient(robot, &ev.kin, i, k, obj, ev.errors[ii], err_grad, phi, o)
-    })?;
+    for_each_row(
+        rows,
+        n,
+        &mut out,
+        || Evaluator::new(robot),
+        |ev, r, o| {
+            ev.update_error_jacobian(robot, row(qs, n, r), failure, r)?;
+            let ii = i.min(n - 1);
+            let err_grad = &ev.error_jacobian[ii * n..(ii + 1) * n];
+            measure::object_measure_gradient(
+                robot,
+                &ev.kin,
+                i,
+                k,
+                obj,
+                ev.errors[ii],
+                err_grad,
+                phi,
+                o,
+            )
+        },
+    )?;
     Ok(out)
 }
 
@@ -262,10 +318,16 @@ pub fn point_error(
     check_failure_rows(failure, rows)?;
     let n = robot.n();
     let mut out = vec![0.0; rows];
-    for_each_row(rows, 1, &mut out, || Evaluator::new(robot), |ev, row_i, o| {
-        ev.update_errors(robot, row(qs, n, row_i), failure, row_i)?;
-        o[0] = measure::point_error(robot, &ev.kin, i, k, r, ev.errors[i.min(n - 1)], phi)?;
-        Ok(())
-    })?;
+    for_each_row(
+        rows,
+        1,
+        &mut out,
+        || Evaluator::new(robot),
+        |ev, row_i, o| {
+            ev.update_errors(robot, row(qs, n, row_i), failure, row_i)?;
+            o[0] = measure::point_error(robot, &ev.kin, i, k, r, ev.errors[i.min(n - 1)], phi)?;
+            Ok(())
+        },
+    )?;
     Ok(out)
 }

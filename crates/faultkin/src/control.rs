@@ -23,7 +23,11 @@ pub enum Secondary {
     Track { thetas: Vec<f64>, gain: f64 },
     /// `h = −½ gain Σ_j dist(θ_j, [lo_j(α), hi_j(α)])²`: stay inside fault-tolerant joint
     /// intervals (PK Fig. 13), each `N × n` row-major.
-    Intervals { lower: Vec<f64>, upper: Vec<f64>, gain: f64 },
+    Intervals {
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+        gain: f64,
+    },
 }
 
 /// Settings of a simulation.
@@ -111,16 +115,30 @@ pub fn simulate(
     }
     if let Some((j, _)) = opts.failure {
         if j >= n {
-            return Err(FaultkinError::invalid(format!("failed joint index {j} is out of range for a robot with {n} joints")));
+            return Err(FaultkinError::invalid(format!(
+                "failed joint index {j} is out of range for a robot with {n} joints"
+            )));
         }
     }
     let samples = targets.len();
     match secondary {
         Secondary::None => {}
-        Secondary::Track { thetas, .. } => check_len("planned trajectory (N × n values)", samples * n, thetas.len())?,
+        Secondary::Track { thetas, .. } => check_len(
+            "planned trajectory (N × n values)",
+            samples * n,
+            thetas.len(),
+        )?,
         Secondary::Intervals { lower, upper, .. } => {
-            check_len("interval lower bounds (N × n values)", samples * n, lower.len())?;
-            check_len("interval upper bounds (N × n values)", samples * n, upper.len())?;
+            check_len(
+                "interval lower bounds (N × n values)",
+                samples * n,
+                lower.len(),
+            )?;
+            check_len(
+                "interval upper bounds (N × n values)",
+                samples * n,
+                upper.len(),
+            )?;
         }
     }
     let steps = ((opts.duration + opts.settle) / opts.dt).ceil() as usize;
@@ -130,9 +148,21 @@ pub fn simulate(
     };
     let mut solver = TaskSolver::new(robot, rows);
     let mut q = q0.to_vec();
-    let mut res = SimResult { times: Vec::new(), q: Vec::new(), error: Vec::new(), alpha: Vec::new(), completed: false };
-    let (mut jac, mut full, mut jjt, mut y, mut grad, mut dq) =
-        (vec![0.0; m * n], vec![0.0; 6 * n], vec![0.0; m * m], vec![0.0; m], vec![0.0; n], vec![0.0; n]);
+    let mut res = SimResult {
+        times: Vec::new(),
+        q: Vec::new(),
+        error: Vec::new(),
+        alpha: Vec::new(),
+        completed: false,
+    };
+    let (mut jac, mut full, mut jjt, mut y, mut grad, mut dq) = (
+        vec![0.0; m * n],
+        vec![0.0; 6 * n],
+        vec![0.0; m * m],
+        vec![0.0; m],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let mut max_err: f64 = 0.0;
     for step in 0..=steps {
         let t = step as f64 * opts.dt;
@@ -154,7 +184,11 @@ pub fn simulate(
         solver.kin.jacob0_into(robot, &mut full);
         for (a, &r) in rows.rows().iter().enumerate() {
             for c in 0..n {
-                jac[a * n + c] = if Some(c) == failed { 0.0 } else { full[6 * c + r] };
+                jac[a * n + c] = if Some(c) == failed {
+                    0.0
+                } else {
+                    full[6 * c + r]
+                };
             }
         }
         // J⁺ = Jᵀ (J Jᵀ + λ² 1)⁻¹
@@ -162,7 +196,11 @@ pub fn simulate(
             for a in 0..m {
                 for b in 0..m {
                     jjt[a * m + b] = (0..n).map(|c| jac[a * n + c] * jac[b * n + c]).sum::<f64>()
-                        + if a == b { opts.damping * opts.damping } else { 0.0 };
+                        + if a == b {
+                            opts.damping * opts.damping
+                        } else {
+                            0.0
+                        };
                 }
             }
             y.copy_from_slice(v);
@@ -196,7 +234,9 @@ pub fn simulate(
             grad[j] = 0.0;
         }
         if grad.iter().any(|g| *g != 0.0) {
-            let jg: Vec<f64> = (0..m).map(|a| (0..n).map(|c| jac[a * n + c] * grad[c]).sum()).collect();
+            let jg: Vec<f64> = (0..m)
+                .map(|a| (0..n).map(|c| jac[a * n + c] * grad[c]).sum())
+                .collect();
             let mut proj = vec![0.0; n];
             if pinv_apply(&jg, &mut jjt, &mut y, &mut proj) {
                 for c in 0..n {
@@ -208,12 +248,17 @@ pub fn simulate(
             dq[j] = 0.0; // the failed joint is braked
         }
         let speed = dq.iter().fold(0.0_f64, |a, d| a.max(d.abs())) / opts.dt;
-        let scale = if speed > opts.max_speed { opts.max_speed / speed } else { 1.0 };
+        let scale = if speed > opts.max_speed {
+            opts.max_speed / speed
+        } else {
+            1.0
+        };
         for c in 0..n {
             q[c] += scale * dq[c];
         }
     }
     let final_err = *res.error.last().unwrap_or(&f64::INFINITY);
-    res.completed = res.times.len() == steps + 1 && max_err <= opts.track_tol && final_err <= opts.final_tol;
+    res.completed =
+        res.times.len() == steps + 1 && max_err <= opts.track_tol && final_err <= opts.final_tol;
     Ok(res)
 }

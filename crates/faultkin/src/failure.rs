@@ -154,11 +154,9 @@ impl FailureMode {
                 let r = if *rows == 1 { 0 } else { row };
                 match jacobian {
                     Some(j) => jac.copy_from_slice(&j[r * n * n..(r + 1) * n * n]),
-                    None => {
-                        return Err(FaultkinError::invalid(
-                            "gradients need the Jacobian of the given joint errors; pass `jacobian`",
-                        ))
-                    }
+                    None => return Err(FaultkinError::invalid(
+                        "gradients need the Jacobian of the given joint errors; pass `jacobian`",
+                    )),
                 }
             }
         }
@@ -239,7 +237,11 @@ fn free_swing(
                     if gz > 0.0 { "upper" } else { "lower" }
                 )));
             }
-            let err = if gz > 0.0 { (stop - q[k]).max(0.0) } else { (stop - q[k]).min(0.0) };
+            let err = if gz > 0.0 {
+                (stop - q[k]).max(0.0)
+            } else {
+                (stop - q[k]).min(0.0)
+            };
             if let Some(row) = jac_row {
                 if err != 0.0 {
                     row[k] = -1.0;

@@ -54,10 +54,17 @@ impl Kinematics {
         for (k, joint) in robot.joints.iter().enumerate() {
             // DH joints (standard revolute: no placement before the motion; every DH joint
             // moves about/along local z) take the short paths: the same products, fewer flops.
-            let joint_frame = if is_identity(&joint.before) { t } else { t * joint.before };
+            let joint_frame = if is_identity(&joint.before) {
+                t
+            } else {
+                t * joint.before
+            };
             self.axis_points[k] = joint_frame.translation.vector;
             let moved = if joint.axis == Vector3::z_axis() {
-                let (r, z) = (joint_frame.rotation.matrix(), joint_frame.rotation.matrix().column(2).into_owned());
+                let (r, z) = (
+                    joint_frame.rotation.matrix(),
+                    joint_frame.rotation.matrix().column(2).into_owned(),
+                );
                 self.axis_dirs[k] = z;
                 match joint.kind {
                     JointType::Revolute => {
@@ -79,7 +86,11 @@ impl Kinematics {
                 self.axis_dirs[k] = joint_frame.rotation * joint.axis.into_inner();
                 joint_frame * joint.motion(q[k])
             };
-            t = if is_identity(&joint.after) { moved } else { moved * joint.after };
+            t = if is_identity(&joint.after) {
+                moved
+            } else {
+                moved * joint.after
+            };
             self.frames[k + 1] = t;
         }
         self.tip = t * robot.tool;
@@ -126,7 +137,11 @@ fn is_identity(t: &IsometryMatrix3<f64>) -> bool {
 /// `atan2(‖vee(R − Rᵀ)‖/2, (tr R − 1)/2)`.
 pub fn rotation_log(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
     let m = r.matrix();
-    let w = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let w = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    ) * 0.5;
     let sin = w.norm();
     let cos = (m.trace() - 1.0) * 0.5;
     let angle = sin.atan2(cos);
@@ -135,8 +150,11 @@ pub fn rotation_log(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
     }
     // Near π the antisymmetric part vanishes: the axis comes from the symmetric part,
     // a aᵀ = (R + Rᵀ − 2 cos θ · 1) / (2 (1 − cos θ)), its sign from the antisymmetric part.
-    let aat = (m + m.transpose() - nalgebra::Matrix3::identity() * (2.0 * cos)) / (2.0 * (1.0 - cos));
-    let k = (0..3).max_by(|&a, &b| aat[(a, a)].total_cmp(&aat[(b, b)])).unwrap_or(0);
+    let aat =
+        (m + m.transpose() - nalgebra::Matrix3::identity() * (2.0 * cos)) / (2.0 * (1.0 - cos));
+    let k = (0..3)
+        .max_by(|&a, &b| aat[(a, a)].total_cmp(&aat[(b, b)]))
+        .unwrap_or(0);
     let mut axis: Vector3<f64> = aat.column(k) / aat[(k, k)].max(1e-300).sqrt();
     if axis.dot(&w) < 0.0 {
         axis = -axis;

@@ -18,10 +18,10 @@ pub mod objective;
 pub mod redundancy;
 pub mod reliability;
 pub mod robot;
-pub mod tolerance;
-pub mod workspace;
 pub mod self_motion;
 pub mod task;
+pub mod tolerance;
+pub mod workspace;
 
 pub use error::{FaultkinError, Result};
 pub use failure::FailureMode;

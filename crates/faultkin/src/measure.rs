@@ -240,7 +240,13 @@ impl Evaluator {
     }
 
     /// Updates the kinematics (validating `q`) and the joint errors of `failure` at `q`.
-    pub fn update_errors(&mut self, robot: &Robot, q: &[f64], failure: &FailureMode, row: usize) -> Result<()> {
+    pub fn update_errors(
+        &mut self,
+        robot: &Robot,
+        q: &[f64],
+        failure: &FailureMode,
+        row: usize,
+    ) -> Result<()> {
         self.kin.update(robot, q)?;
         failure.errors_into(robot, &self.kin, q, row, &mut self.coms, &mut self.errors)
     }
@@ -270,7 +276,8 @@ impl Evaluator {
         let n = objects.len();
         self.composite[n] = Moments::zero();
         for k in (0..n).rev() {
-            self.composite[k] = self.composite[k + 1] + objects[k].transformed(&self.kin.frames[k + 1]);
+            self.composite[k] =
+                self.composite[k + 1] + objects[k].transformed(&self.kin.frames[k + 1]);
         }
     }
 
@@ -333,7 +340,8 @@ impl Evaluator {
                         } else {
                             0.0
                         };
-                        row[j] = phi_i * geometric + dphi_i * derr[j] * integral; // eq. (32)
+                        row[j] = phi_i * geometric + dphi_i * derr[j] * integral;
+                        // eq. (32)
                     }
                 }
             }
@@ -366,5 +374,9 @@ impl Evaluator {
 
 /// Checks an objects sequence against the robot: one entry per link.
 pub fn check_objects(robot: &Robot, objects: &[Moments]) -> Result<()> {
-    check_len("objects (one Moments or None per link)", robot.n(), objects.len())
+    check_len(
+        "objects (one Moments or None per link)",
+        robot.n(),
+        objects.len(),
+    )
 }

@@ -111,7 +111,9 @@ impl Moments {
         let uu = u * u.transpose();
         let m = density * std::f64::consts::PI * radius * radius * length;
         // ∫ r rᵀ about the centroid: radial part R²/4 in each transverse direction, axial L²/12.
-        let s_c = ((Matrix3::identity() - uu) * (radius * radius / 4.0) + uu * (length * length / 12.0)) * m;
+        let s_c = ((Matrix3::identity() - uu) * (radius * radius / 4.0)
+            + uu * (length * length / 12.0))
+            * m;
         Ok(Self::about_centroid(m, (p0 + p1) * 0.5, s_c))
     }
 
@@ -128,7 +130,12 @@ impl Moments {
     /// Mass-density weighting from rigid-body inertial data: `mass`, centre of mass `com` and
     /// inertia tensor `inertia` about the centre of mass (axes of the link frame), scaled by
     /// `density` (so the result has units of `density · kg`).
-    pub fn from_inertial(mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>, density: f64) -> Result<Self> {
+    pub fn from_inertial(
+        mass: f64,
+        com: Vector3<f64>,
+        inertia: Matrix3<f64>,
+        density: f64,
+    ) -> Result<Self> {
         if !(mass.is_finite() && mass >= 0.0) {
             return Err(FaultkinError::invalid(format!(
                 "mass must be finite and non-negative, got {mass}"

@@ -311,7 +311,10 @@ pub fn dh_placements(
         // A = Rz(q + θ) Tz(d) Tx(a) Rx(α)
         (DhConvention::Standard, JointType::Revolute) => (
             IsometryMatrix3::identity(),
-            rot(&z, row.theta) * trans(0.0, 0.0, row.d) * trans(row.a, 0.0, 0.0) * rot(&x, row.alpha),
+            rot(&z, row.theta)
+                * trans(0.0, 0.0, row.d)
+                * trans(row.a, 0.0, 0.0)
+                * rot(&x, row.alpha),
         ),
         // A = Rz(θ) Tz(q + d) Tx(a) Rx(α); Tz(q) commutes with Rz(θ)
         (DhConvention::Standard, JointType::Prismatic) => (

@@ -86,7 +86,11 @@ pub(crate) fn solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> Option<f
 }
 
 /// Linear interpolation of poses: positions linearly, rotations along the geodesic.
-pub fn interpolate_pose(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>, s: f64) -> IsometryMatrix3<f64> {
+pub fn interpolate_pose(
+    a: &IsometryMatrix3<f64>,
+    b: &IsometryMatrix3<f64>,
+    s: f64,
+) -> IsometryMatrix3<f64> {
     let p = a.translation.vector.lerp(&b.translation.vector, s);
     let r = a.rotation.slerp(&b.rotation, s);
     IsometryMatrix3::from_parts(Translation3::from(p), r)
@@ -129,7 +133,11 @@ pub struct NewtonOptions {
 
 impl Default for NewtonOptions {
     fn default() -> Self {
-        Self { tol: 1e-10, max_iter: 30, max_step: 0.5 }
+        Self {
+            tol: 1e-10,
+            max_iter: 30,
+            max_step: 0.5,
+        }
     }
 }
 
@@ -155,7 +163,13 @@ impl TaskSolver {
 
     /// Task error of `q` against `target` into `self.err`; returns its max-norm. Also leaves
     /// the kinematics of q in `self.kin`.
-    pub fn error(&mut self, robot: &Robot, q: &[f64], rows: &TaskRows, target: &IsometryMatrix3<f64>) -> f64 {
+    pub fn error(
+        &mut self,
+        robot: &Robot,
+        q: &[f64],
+        rows: &TaskRows,
+        target: &IsometryMatrix3<f64>,
+    ) -> f64 {
         self.kin.update_unchecked(robot, q);
         let tip = &self.kin.tip;
         let dp = tip.translation.vector - target.translation.vector;
@@ -175,7 +189,11 @@ impl TaskSolver {
         self.kin.jacob0_into(robot, &mut self.full_jac);
         for (k, &r) in rows.rows().iter().enumerate() {
             for c in 0..self.n {
-                self.jac[k * self.n + c] = if Some(c) == frozen { 0.0 } else { self.full_jac[6 * c + r] };
+                self.jac[k * self.n + c] = if Some(c) == frozen {
+                    0.0
+                } else {
+                    self.full_jac[6 * c + r]
+                };
             }
         }
     }
@@ -223,7 +241,11 @@ impl TaskSolver {
                 return false;
             }
             let len = dq.iter().fold(0.0_f64, |a, d| a.max(d.abs()));
-            let scale = if len > opts.max_step { opts.max_step / len } else { 1.0 };
+            let scale = if len > opts.max_step {
+                opts.max_step / len
+            } else {
+                1.0
+            };
             for c in 0..self.n {
                 q[c] -= scale * dq[c];
             }
@@ -277,7 +299,8 @@ fn wrapped_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {
     for (k, j) in robot.joints.iter().enumerate() {
         let mut d = a[k] - b[k];
         if j.kind == JointType::Revolute {
-            d = (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+            d = (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
         }
         s += d * d;
     }
@@ -285,7 +308,11 @@ fn wrapped_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn within_limits(robot: &Robot, q: &[f64]) -> bool {
-    robot.joints.iter().zip(q).all(|(j, &v)| v >= j.limits[0] && v <= j.limits[1])
+    robot
+        .joints
+        .iter()
+        .zip(q)
+        .all(|(j, &v)| v >= j.limits[0] && v <= j.limits[1])
 }
 
 /// One connected self-motion manifold of a target, traced by continuation.
@@ -311,7 +338,12 @@ pub struct TraceOptions {
 
 impl Default for TraceOptions {
     fn default() -> Self {
-        Self { step: 0.02, max_points: 20_000, qlim: false, newton: NewtonOptions::default() }
+        Self {
+            step: 0.02,
+            max_points: 20_000,
+            qlim: false,
+            newton: NewtonOptions::default(),
+        }
     }
 }
 
@@ -338,7 +370,8 @@ fn walk(
     opts: &TraceOptions,
 ) -> (Vec<f64>, bool) {
     let n = robot.n();
-    let (mut q, mut dir, mut prev_dir, mut dq) = (start.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut q, mut dir, mut prev_dir, mut dq) =
+        (start.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     solver.error(robot, &q, rows, target);
     solver.tangent(robot, rows, &mut prev_dir);
     prev_dir.iter_mut().for_each(|v| *v *= sign);
@@ -347,7 +380,10 @@ fn walk(
     let mut h = opts.step;
     while out.len() / n < opts.max_points {
         let mut cand: Vec<f64> = q.iter().zip(&prev_dir).map(|(a, d)| a + h * d).collect();
-        let newton = NewtonOptions { max_step: opts.step * 4.0, ..opts.newton };
+        let newton = NewtonOptions {
+            max_step: opts.step * 4.0,
+            ..opts.newton
+        };
         let ok = solver.project(robot, &mut cand, rows, target, None, &newton, &mut dq);
         let moved = wrapped_distance(robot, &cand, &q);
         if !ok || moved > 3.0 * h || solver.tangent(robot, rows, &mut dir) == 0.0 {
@@ -400,7 +436,9 @@ pub fn trace_manifolds(
             continue;
         }
         let known = branches.iter().any(|b| {
-            b.points.chunks(n).any(|p| wrapped_distance(robot, p, &q) < 2.0 * opts.step)
+            b.points
+                .chunks(n)
+                .any(|p| wrapped_distance(robot, p, &q) < 2.0 * opts.step)
         });
         if known {
             continue;
@@ -429,7 +467,11 @@ pub fn resample(robot: &Robot, branch: &Branch, count: usize) -> Vec<f64> {
     let n = robot.n();
     let pts: Vec<&[f64]> = branch.points.chunks(n).collect();
     let mut cum = vec![0.0];
-    let segments = if branch.closed { pts.len() } else { pts.len().saturating_sub(1) };
+    let segments = if branch.closed {
+        pts.len()
+    } else {
+        pts.len().saturating_sub(1)
+    };
     for s in 0..segments {
         let (a, b) = (pts[s], pts[(s + 1) % pts.len()]);
         cum.push(cum[s] + wrapped_distance(robot, a, b));
@@ -450,12 +492,17 @@ pub fn resample(robot: &Robot, branch: &Branch, count: usize) -> Vec<f64> {
         }
         let (a, b) = (pts[seg.min(pts.len() - 1)], pts[(seg + 1) % pts.len()]);
         let len = cum.get(seg + 1).copied().unwrap_or(cum[seg]) - cum[seg];
-        let s = if len > 0.0 { ((t - cum[seg]) / len).clamp(0.0, 1.0) } else { 0.0 };
+        let s = if len > 0.0 {
+            ((t - cum[seg]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         for k in 0..n {
             // b may be a wrapped copy of a revolute angle: step along the short way
             let mut d = b[k] - a[k];
             if robot.joints[k].kind == JointType::Revolute {
-                d = (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+                d = (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI;
             }
             out.push(a[k] + s * d);
         }
@@ -488,7 +535,9 @@ pub fn preimage(
     opts: &TraceOptions,
 ) -> Result<Vec<PreimageSheet>> {
     if targets.is_empty() || n_beta == 0 {
-        return Err(FaultkinError::invalid("preimage needs at least one path sample and one beta sample"));
+        return Err(FaultkinError::invalid(
+            "preimage needs at least one path sample and one beta sample",
+        ));
     }
     let n = robot.n();
     let branches = trace_manifolds(robot, rows, &targets[0], seeds, opts)?;
@@ -520,9 +569,10 @@ pub fn preimage(
                 out[n] = 1.0;
                 for i in 1..n_alpha {
                     let mut cand = q.clone();
-                    let ok = solver.project(robot, &mut cand, rows, &targets[i], None, &opts.newton, dq)
-                        && wrapped_distance(robot, &cand, &q) < 0.5
-                        && (!opts.qlim || within_limits(robot, &cand));
+                    let ok =
+                        solver.project(robot, &mut cand, rows, &targets[i], None, &opts.newton, dq)
+                            && wrapped_distance(robot, &cand, &q) < 0.5
+                            && (!opts.qlim || within_limits(robot, &cand));
                     let o = &mut out[i * (n + 1)..(i + 1) * (n + 1)];
                     if ok {
                         q = cand;
@@ -543,7 +593,11 @@ pub fn preimage(
                 valid[i * n_beta + b] = src[n] > 0.5;
             }
         }
-        sheets.push(PreimageSheet { thetas, valid, closed: branch.closed });
+        sheets.push(PreimageSheet {
+            thetas,
+            valid,
+            closed: branch.closed,
+        });
     }
     Ok(sheets)
 }
@@ -571,7 +625,10 @@ impl Default for AcceptOptions {
             max_halvings: 6,
             qlim: false,
             exact: false,
-            newton: NewtonOptions { tol: 1e-9, ..NewtonOptions::default() },
+            newton: NewtonOptions {
+                tol: 1e-9,
+                ..NewtonOptions::default()
+            },
         }
     }
 }
@@ -592,7 +649,19 @@ pub fn follow_rod(
     q: &mut [f64],
     dq: &mut [f64],
 ) -> Option<usize> {
-    follow_rod_until(robot, rows, targets, start, targets.len() - 1, q0, frozen, opts, solver, q, dq)
+    follow_rod_until(
+        robot,
+        rows,
+        targets,
+        start,
+        targets.len() - 1,
+        q0,
+        frozen,
+        opts,
+        solver,
+        q,
+        dq,
+    )
 }
 
 /// [`follow_rod`] up to path sample `end` only, leaving the posture reached there in `q`.
@@ -630,14 +699,30 @@ pub fn follow_rod_until(
             let target = interpolate_pose(&targets[l - 1], &targets[l], next);
             let span = next - s;
             for c in 0..n {
-                cand[c] = q[c] + if have_velocity { velocity[c] * span } else { 0.0 };
+                cand[c] = q[c]
+                    + if have_velocity {
+                        velocity[c] * span
+                    } else {
+                        0.0
+                    };
             }
-            let converged = solver.project(robot, &mut cand, rows, &target, Some(frozen), &opts.newton, dq);
+            let converged = solver.project(
+                robot,
+                &mut cand,
+                rows,
+                &target,
+                Some(frozen),
+                &opts.newton,
+                dq,
+            );
             let jump = wrapped_distance(robot, &cand, q);
-            let ok = converged && jump <= opts.max_jump && (!opts.qlim || within_limits(robot, &cand)) && {
-                let det = solver.rod_det(robot, rows, frozen);
-                det.abs() >= opts.singular_det && det.signum() == det0.signum()
-            };
+            let ok = converged
+                && jump <= opts.max_jump
+                && (!opts.qlim || within_limits(robot, &cand))
+                && {
+                    let det = solver.rod_det(robot, rows, frozen);
+                    det.abs() >= opts.singular_det && det.signum() == det0.signum()
+                };
             if ok {
                 for c in 0..n {
                     velocity[c] = (cand[c] - q[c]) / span;
@@ -690,15 +775,27 @@ pub fn acceptability(
     let n_alpha = targets.len();
     let cells = n_alpha * n_beta;
     if sheet.thetas.len() != cells * n || sheet.valid.len() != cells {
-        return Err(FaultkinError::dimension("preimage sheet", format!("{cells} cells"), format!("{} cells", sheet.valid.len())));
+        return Err(FaultkinError::dimension(
+            "preimage sheet",
+            format!("{cells} cells"),
+            format!("{} cells", sheet.valid.len()),
+        ));
     }
     let theta = |i: usize, b: usize| &sheet.thetas[(i * n_beta + b) * n..(i * n_beta + b + 1) * n];
     let mut codes = vec![-2_i64; cells];
     let mut dets = vec![0.0_f64; cells];
     let mut row_out = vec![0.0_f64; n_beta * 2];
     for i in (0..n_alpha).rev() {
-        let next_codes = if i + 1 < n_alpha { Some(&codes[(i + 1) * n_beta..(i + 2) * n_beta]) } else { None };
-        let next_dets = if i + 1 < n_alpha { Some(&dets[(i + 1) * n_beta..(i + 2) * n_beta]) } else { None };
+        let next_codes = if i + 1 < n_alpha {
+            Some(&codes[(i + 1) * n_beta..(i + 2) * n_beta])
+        } else {
+            None
+        };
+        let next_dets = if i + 1 < n_alpha {
+            Some(&dets[(i + 1) * n_beta..(i + 2) * n_beta])
+        } else {
+            None
+        };
         for_each_row(
             n_beta,
             2,
@@ -714,17 +811,34 @@ pub fn acceptability(
                     return Ok(());
                 }
                 let full = |solver: &mut TaskSolver, q: &mut [f64], dq: &mut [f64]| {
-                    follow_rod(robot, rows, targets, i, q0, frozen, opts, solver, q, dq).map_or(-1.0, |l| l as f64)
+                    follow_rod(robot, rows, targets, i, q0, frozen, opts, solver, q, dq)
+                        .map_or(-1.0, |l| l as f64)
                 };
                 let (Some(nc), Some(nd)) = (next_codes, next_dets) else {
-                    out[0] = if det0.abs() < opts.singular_det { i as f64 } else { -1.0 };
+                    out[0] = if det0.abs() < opts.singular_det {
+                        i as f64
+                    } else {
+                        -1.0
+                    };
                     return Ok(());
                 };
                 if opts.exact {
                     out[0] = full(solver, q, dq);
                     return Ok(());
                 }
-                if let Some(l) = follow_rod_until(robot, rows, targets, i, i + 1, q0, frozen, opts, solver, q, dq) {
+                if let Some(l) = follow_rod_until(
+                    robot,
+                    rows,
+                    targets,
+                    i,
+                    i + 1,
+                    q0,
+                    frozen,
+                    opts,
+                    solver,
+                    q,
+                    dq,
+                ) {
                     out[0] = l as f64;
                     return Ok(());
                 }
@@ -755,7 +869,14 @@ pub fn acceptability(
 /// The two neighbouring cells of row `i` between which the posture `q` lies: the nearest cell
 /// within a window around `b` and the nearer of its two neighbours; `None` when `q` is farther
 /// from the row than its cells are from each other (not bracketed).
-fn bracket(robot: &Robot, sheet: &PreimageSheet, n_beta: usize, i: usize, b: usize, q: &[f64]) -> Option<(usize, usize)> {
+fn bracket(
+    robot: &Robot,
+    sheet: &PreimageSheet,
+    n_beta: usize,
+    i: usize,
+    b: usize,
+    q: &[f64],
+) -> Option<(usize, usize)> {
     const WINDOW: isize = 6;
     let n = robot.n();
     let at = |c: usize| &sheet.thetas[(i * n_beta + c) * n..(i * n_beta + c + 1) * n];
@@ -786,7 +907,11 @@ fn bracket(robot: &Robot, sheet: &PreimageSheet, n_beta: usize, i: usize, b: usi
         .map(|&c| (c, wrapped_distance(robot, at(c), q)))
         .min_by(|x, y| x.1.total_cmp(&y.1))?;
     let spacing = wrapped_distance(robot, at(b1), at(b2));
-    if best_d > spacing || d2 > 2.0 * spacing || !sheet.valid[i * n_beta + b1] || !sheet.valid[i * n_beta + b2] {
+    if best_d > spacing
+        || d2 > 2.0 * spacing
+        || !sheet.valid[i * n_beta + b1]
+        || !sheet.valid[i * n_beta + b2]
+    {
         return None;
     }
     Some((b1, b2))
@@ -824,8 +949,14 @@ mod tests {
             let r = Rotation3::from_axis_angle(&axis, angle);
             let v = rotation_log(&r);
             let want = axis.into_inner() * angle;
-            assert!((v - want).norm() <= 1e-9 * angle.max(1e-3), "angle {angle}: {v:?} vs {want:?}");
+            assert!(
+                (v - want).norm() <= 1e-9 * angle.max(1e-3),
+                "angle {angle}: {v:?} vs {want:?}"
+            );
         }
-        assert_eq!(rotation_log(&Rotation3::from_matrix_unchecked(Matrix3::identity())), Vector3::zeros());
+        assert_eq!(
+            rotation_log(&Rotation3::from_matrix_unchecked(Matrix3::identity())),
+            Vector3::zeros()
+        );
     }
 }

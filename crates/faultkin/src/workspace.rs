@@ -41,7 +41,7 @@ use nalgebra::{DMatrix, DVector, IsometryMatrix3, Point3, Rotation3, Vector3};
 use rayon::prelude::*;
 
 use crate::error::{check_finite, FaultkinError, Result};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{rotation_log, Kinematics};
 use crate::robot::{JointType, Robot};
 use crate::tolerance::subsets;
 
@@ -741,10 +741,6 @@ fn sweep_query(
 struct IkRod {
     free: Vec<usize>,
     q: Vec<f64>,
-}
-
-fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
-    r.scaled_axis()
 }
 
 /// Damped least squares for the free joints of one ROD. Returns the final task error norm.
