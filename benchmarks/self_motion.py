@@ -28,8 +28,10 @@ from faultkin.papers import english_maciejewski as em
 
 def objectives(robot):
     cal = faultkin.Calibration(em.CALIBRATION)
-    objs = [faultkin.objectives.object_measure(robot, i, 6, em.l_object(), cal, "euclidean")
-            for i in range(7)]
+    objs = [
+        faultkin.objectives.object_measure(robot, i, 6, em.l_object(), cal, "euclidean")
+        for i in range(7)
+    ]
     fs = faultkin.FreeSwinging(em.GRAVITY_B)
     objs.append(faultkin.objectives.measure(robot, 0, fs, robot.link_objects("cylinders"), "path"))
     return objs
@@ -68,8 +70,16 @@ def baseline(robot, objs, points, radius, coverage, seed, budget_s, batch=100):
         new = []
         for q0 in rng.uniform(lo, hi, (batch, robot.n)):
             solves += 1
-            r = least_squares(residual, q0, jac=jacobian, bounds=(lo, hi), xtol=1e-15,
-                              ftol=1e-15, gtol=1e-15, method="trf")
+            r = least_squares(
+                residual,
+                q0,
+                jac=jacobian,
+                bounds=(lo, hi),
+                xtol=1e-15,
+                ftol=1e-15,
+                gtol=1e-15,
+                method="trf",
+            )
             if np.abs(robot.fkine(r.x) - em.POSE_37).max() < 1e-9:
                 new.append(r.x)
         if new:
@@ -108,18 +118,26 @@ def main():
     points = sm.points
     t_ours = statistics.median(times)
 
-    runs = [baseline(robot, objs, points, args.radius, args.coverage, seed, args.budget)
-            for seed in range(args.baseline_repeats)]
+    runs = [
+        baseline(robot, objs, points, args.radius, args.coverage, seed, args.budget)
+        for seed in range(args.baseline_repeats)
+    ]
     t_base = statistics.median(r[0] for r in runs)
     _, ext_base, solves, found, cov = runs[0]
 
     print(f"EM section V study, RRC K-1207i, pose (37); {faultkin.__version__}")
-    print(f"faultkin: {len(sm)} branches, {len(points)} configurations (step {args.step} rad, "
-          f"{args.seeds} seeds)")
-    print(f"baseline: scipy least_squares from random starts until {args.coverage:.0%} of those "
-          f"are within {args.radius} rad of a solution")
-    print(f"  run 1: {solves} solves, {found} on the pose, coverage {cov:.3f}"
-          + (" (budget reached)" if cov < args.coverage else ""))
+    print(
+        f"faultkin: {len(sm)} branches, {len(points)} configurations (step {args.step} rad, "
+        f"{args.seeds} seeds)"
+    )
+    print(
+        f"baseline: scipy least_squares from random starts until {args.coverage:.0%} of those "
+        f"are within {args.radius} rad of a solution"
+    )
+    print(
+        f"  run 1: {solves} solves, {found} on the pose, coverage {cov:.3f}"
+        + (" (budget reached)" if cov < args.coverage else "")
+    )
     print(f"{'':26}{'median s':>10}{'runs':>6}")
     print(f"{'faultkin (trace+extremes)':26}{t_ours:>10.3f}{args.repeats:>6}")
     print(f"{'baseline (scipy sampling)':26}{t_base:>10.3f}{args.baseline_repeats:>6}")

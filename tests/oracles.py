@@ -326,6 +326,7 @@ def free_swing(chain: Chain, q, i: int, gravity) -> float:
         if abs(gz) < 1e-12:
             return 0.0
         return float((hi if gz > 0 else lo) - q[i])
+
     def heights(ts):
         return outboard_heights(chain, sweep(q, i, ts), i, g)
 

@@ -102,7 +102,8 @@ def test_free_swinging_numbers_are_witnessed(section):
         assert np.abs(robot.fkine(q) - em.POSE_37).max() <= 1e-9
         per_object = sum(
             float(faultkin.object_measure(robot, q, 0, k, objs[k], failure, "path"))
-            for k in range(7) if objs[k] is not None
+            for k in range(7)
+            if objs[k] is not None
         )  # EM eq. (22) term by term
         assert fs[key] == pytest.approx(per_object, rel=1e-10)
     assert 5 < fs["ratio"] < 20  # the paper: 10.1 with CAD link models

@@ -105,14 +105,22 @@ def test_builtin_objectives_match_measures_and_finite_differences():
     cal = faultkin.Calibration(0.1)
     w = rng.uniform(0, 1, 7)
     cases = [
-        (faultkin.objectives.measure(robot, 2, cal, objs, "euclidean"),
-         lambda q: faultkin.measures(robot, q, cal, objs, "euclidean")[..., 2]),
-        (faultkin.objectives.weighted_measures(robot, w, cal, objs, "path"),
-         lambda q: faultkin.measures(robot, q, cal, objs, "path") @ w),
-        (faultkin.objectives.object_measure(robot, 4, 6, _l_object(), cal, "euclidean"),
-         lambda q: faultkin.object_measure(robot, q, 4, 6, _l_object(), cal, "euclidean")),
-        (faultkin.objectives.measure(robot, 0, fs, objs, "path"),
-         lambda q: faultkin.measures(robot, q, fs, objs, "path")[..., 0]),
+        (
+            faultkin.objectives.measure(robot, 2, cal, objs, "euclidean"),
+            lambda q: faultkin.measures(robot, q, cal, objs, "euclidean")[..., 2],
+        ),
+        (
+            faultkin.objectives.weighted_measures(robot, w, cal, objs, "path"),
+            lambda q: faultkin.measures(robot, q, cal, objs, "path") @ w,
+        ),
+        (
+            faultkin.objectives.object_measure(robot, 4, 6, _l_object(), cal, "euclidean"),
+            lambda q: faultkin.object_measure(robot, q, 4, 6, _l_object(), cal, "euclidean"),
+        ),
+        (
+            faultkin.objectives.measure(robot, 0, fs, objs, "path"),
+            lambda q: faultkin.measures(robot, q, fs, objs, "path")[..., 0],
+        ),
     ]
     for obj, ref in cases:
         np.testing.assert_allclose(obj.values(Q), ref(Q), rtol=1e-12)
@@ -148,10 +156,13 @@ def test_optimize_posture_holds_the_pose_and_ends_stationary():
     q0 = _seed_on_pose_37(robot)
     cal = faultkin.Calibration(0.1)
     objs = robot.link_objects("cylinders")
-    objectives = [faultkin.objectives.object_measure(robot, i, 6, _l_object(), cal, "euclidean")
-                  for i in (1, 2, 3, 4)]
-    objectives.append(faultkin.objectives.measure(robot, 0, faultkin.FreeSwinging((-9.81, 0, 0)),
-                                                  objs, "path"))
+    objectives = [
+        faultkin.objectives.object_measure(robot, i, 6, _l_object(), cal, "euclidean")
+        for i in (1, 2, 3, 4)
+    ]
+    objectives.append(
+        faultkin.objectives.measure(robot, 0, faultkin.FreeSwinging((-9.81, 0, 0)), objs, "path")
+    )
     v0s = []
     for obj in objectives:
         v0 = obj(q0)[0]

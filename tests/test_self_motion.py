@@ -64,8 +64,9 @@ def test_planar_3r_branches_cover_the_closed_form_manifold(q_ref):
     for b in sm:
         assert b.closed and b.ends == ("closed", "closed")
         B = np.asarray(b)
-        np.testing.assert_allclose(robot.fkine(B)[:, :2, 3], np.tile(T[:2, 3], (len(B), 1)),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            robot.fkine(B)[:, :2, 3], np.tile(T[:2, 3], (len(B), 1)), atol=1e-12
+        )
         gaps = np.linalg.norm(_wrap(np.diff(np.vstack([B, B[:1]]), axis=0)), axis=1)
         assert gaps[:-1].max() <= 1.01 * step and gaps[-1] <= 1.05 * step  # last: the closure
     witness = _planar_manifold(T[:2, 3], lengths, np.linspace(-np.pi, np.pi, 1500))
@@ -84,8 +85,9 @@ def _numpy_ik(robot, T, starts, iters=60):
             F = robot.fkine(q)
             dp = T[:3, 3] - F[:3, 3]
             Rerr = T[:3, :3] @ F[:3, :3].T
-            dw = 0.5 * np.array([Rerr[2, 1] - Rerr[1, 2], Rerr[0, 2] - Rerr[2, 0],
-                                 Rerr[1, 0] - Rerr[0, 1]])
+            dw = 0.5 * np.array(
+                [Rerr[2, 1] - Rerr[1, 2], Rerr[0, 2] - Rerr[2, 0], Rerr[1, 0] - Rerr[0, 1]]
+            )
             e = np.concatenate([dp, dw])
             if np.linalg.norm(e) < 1e-13:
                 break
@@ -139,10 +141,13 @@ def test_extremes_beat_dense_sampling(k1207i_manifold):
     dense = faultkin.self_motion(robot, POSE_37, step=0.002, seeds=32)
     cal = faultkin.Calibration(0.1)
     objs = robot.link_objects("cylinders")
-    cases = [faultkin.objectives.object_measure(robot, i, 6, _l_object(), cal, "euclidean")
-             for i in (1, 4)]
-    cases.append(faultkin.objectives.measure(robot, 0, faultkin.FreeSwinging((-9.81, 0, 0)),
-                                             objs, "path"))
+    cases = [
+        faultkin.objectives.object_measure(robot, i, 6, _l_object(), cal, "euclidean")
+        for i in (1, 4)
+    ]
+    cases.append(
+        faultkin.objectives.measure(robot, 0, faultkin.FreeSwinging((-9.81, 0, 0)), objs, "path")
+    )
     for obj in cases:
         ex = faultkin.extremes(sm, obj)
         v = obj.values(dense.points)
@@ -189,5 +194,7 @@ def test_self_motion_bad_input():
     empty = faultkin.self_motion(robot, unreachable, seeds=4)
     assert len(empty) == 0
     with pytest.raises(InvalidArgumentError, match="empty"):
-        faultkin.extremes(empty, faultkin.objectives.object_measure(
-            robot, 1, 6, _l_object(), faultkin.Calibration(0.1)))
+        faultkin.extremes(
+            empty,
+            faultkin.objectives.object_measure(robot, 1, 6, _l_object(), faultkin.Calibration(0.1)),
+        )

@@ -201,9 +201,7 @@ def reproduce(
             bucket = results.setdefault(section.key, {})
             bucket["comparisons"] = list(bucket.get("comparisons", [])) + comp
         parts.append(_section_html(section, timings[key], out_dir, key))
-        toc.append(
-            f'<li><a href="#{key}">{html.escape(section.title)}</a></li>'
-        )
+        toc.append(f'<li><a href="#{key}">{html.escape(section.title)}</a></li>')
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     results["report"] = {
         "faultkin_version": __version__,

@@ -172,8 +172,13 @@ def extremes(branches: SelfMotion, objective, candidates: int = 4) -> Extremes:
     for sense in ("min", "max"):
         idx = _candidates(branches, values, sense, candidates)
         res = optimize_posture(
-            branches.robot, pts[idx], objective, sense=sense, task=branches.task,
-            qlim=branches.qlim, T=branches.T,
+            branches.robot,
+            pts[idx],
+            objective,
+            sense=sense,
+            task=branches.task,
+            qlim=branches.qlim,
+            T=branches.T,
         )
         sampled = values[idx[0]]
         pick = (min if sense == "min" else max)(res, key=lambda r: r.value)

@@ -112,8 +112,20 @@ def _box_edges(T, size, center):
         [c + s * np.array([x, y, z]) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
     )
     w = corners @ T[:3, :3].T + T[:3, 3]
-    edges = [(0, 1), (1, 3), (3, 2), (2, 0), (4, 5), (5, 7), (7, 6), (6, 4), (0, 4), (1, 5),
-             (2, 6), (3, 7)]
+    edges = [
+        (0, 1),
+        (1, 3),
+        (3, 2),
+        (2, 0),
+        (4, 5),
+        (5, 7),
+        (7, 6),
+        (6, 4),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ]
     return [w[[a, b]] for a, b in edges]
 
 
@@ -140,8 +152,10 @@ def _figure_single(robot, raw, path):
             q_err[j - 1] += CALIBRATION
             _draw_l(ax, robot.frames(res.q)[robot.n], "k", 1.2)
             _draw_l(ax, robot.frames(q_err)[robot.n], "C3", 1.0)
-            ax.set_title(f"joint {j} {label}: o_{j} = {res.value:.3g}\nworst/best = {ex.ratio:.0f}",
-                         fontsize=9)
+            ax.set_title(
+                f"joint {j} {label}: o_{j} = {res.value:.3g}\nworst/best = {ex.ratio:.0f}",
+                fontsize=9,
+            )
             ax.view_init(elev=20, azim=-60)
     fig.savefig(path, dpi=90)
 
@@ -159,10 +173,12 @@ def _figure_swing(robot, ex, swing, objects, path, title):
         q_after = np.array(res.q, dtype=float)
         q_after[0] += swing[label]
         plot_robot(robot, res.q, ax=ax, objects=objects, color="C0", label="before")
-        plot_robot(robot, q_after, ax=ax, objects=objects, color="C1", object_color="C1",
-                   label="after")
-        ax.set_title(f"{title} {label}: ô_1 = {res.value:.3g}, swing {swing[label]:.2f} rad",
-                     fontsize=9)
+        plot_robot(
+            robot, q_after, ax=ax, objects=objects, color="C1", object_color="C1", label="after"
+        )
+        ax.set_title(
+            f"{title} {label}: ô_1 = {res.value:.3g}, swing {swing[label]:.2f} rad", fontsize=9
+        )
         ax.legend(fontsize=8)
     fig.savefig(path, dpi=90)
 
@@ -271,13 +287,15 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     with progress("EM V: figures", total=3) as bar:
         _figure_single(robot, raw, os.path.join(out_dir, figures[0]))
         bar.advance()
-        _figure_swing(robot, ex_b, swing_b, cylinders, os.path.join(out_dir, figures[1]),
-                      "K-1207i")
+        _figure_swing(robot, ex_b, swing_b, cylinders, os.path.join(out_dir, figures[1]), "K-1207i")
         bar.advance()
         _figure_manifold(
-            sm, [("o_5, L object, calibration 0.1 rad", raw[5][1]),
-                 ("o_2, L object, calibration 0.1 rad", raw[2][1]),
-                 ("ô_1, free swinging, cylinders", vals_b)],
+            sm,
+            [
+                ("o_5, L object, calibration 0.1 rad", raw[5][1]),
+                ("o_2, L object, calibration 0.1 rad", raw[2][1]),
+                ("ô_1, free swinging, cylinders", vals_b),
+            ],
             os.path.join(out_dir, figures[2]),
         )
         bar.advance()
@@ -322,18 +340,36 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     comparisons = []
     for j, paper in PAPER_RATIOS.items():
         note = "Fig. 6" if j != 5 else "'two orders of magnitude' (text)"
-        comparisons.append(Comparison(f"V.A joint {j}: worst/best o_{j}", paper,
-                                      joints[str(j)]["ratio"], note))
+        comparisons.append(
+            Comparison(f"V.A joint {j}: worst/best o_{j}", paper, joints[str(j)]["ratio"], note)
+        )
     for j in (1, 7):
-        comparisons.append(Comparison(f"V.A joint {j}: worst/best o_{j} (static)", 1.0,
-                                      joints[str(j)]["ratio"], "o_1 and o_n static (text)"))
-    comparisons.append(Comparison("V.A joint 6: worst/best o_6", "changes very little",
-                                  joints["6"]["ratio"], "text"))
+        comparisons.append(
+            Comparison(
+                f"V.A joint {j}: worst/best o_{j} (static)",
+                1.0,
+                joints[str(j)]["ratio"],
+                "o_1 and o_n static (text)",
+            )
+        )
+    comparisons.append(
+        Comparison(
+            "V.A joint 6: worst/best o_6", "changes very little", joints["6"]["ratio"], "text"
+        )
+    )
     comparisons += [
-        Comparison("V.B best ô_1 (m²)", PAPER_B["best"], ex_b.best.value,
-                   "paper: CAD link models; ours: r = 0.05 m cylinders"),
-        Comparison("V.B worst ô_1 (m²)", PAPER_B["worst"], ex_b.worst.value,
-                   "paper: CAD link models; ours: r = 0.05 m cylinders"),
+        Comparison(
+            "V.B best ô_1 (m²)",
+            PAPER_B["best"],
+            ex_b.best.value,
+            "paper: CAD link models; ours: r = 0.05 m cylinders",
+        ),
+        Comparison(
+            "V.B worst ô_1 (m²)",
+            PAPER_B["worst"],
+            ex_b.worst.value,
+            "paper: CAD link models; ours: r = 0.05 m cylinders",
+        ),
         Comparison("V.B worst/best ô_1", PAPER_B["ratio"], ex_b.ratio, ""),
     ]
 
@@ -341,13 +377,26 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     for j in range(1, robot.n + 1):
         r = joints[str(j)]
         paper = {2: "326", 3: "4", 5: "≈100", 1: "static", 7: "static", 6: "changes little"}
-        rows_a.append([j, f"{r['best']:.4g}", f"{r['worst']:.4g}", f"{r['ratio']:.3g}",
-                       paper.get(j, "—")])
+        rows_a.append(
+            [j, f"{r['best']:.4g}", f"{r['worst']:.4g}", f"{r['ratio']:.3g}", paper.get(j, "—")]
+        )
     rows_b = [
-        ["best", f"{ex_b.best.value:.4g}", f"{PAPER_B['best']}",
-         f"{np.sqrt(ex_b.best.value) * 100:.1f} cm", "19 cm", f"{swing_b['best']:.3f}"],
-        ["worst", f"{ex_b.worst.value:.4g}", f"{PAPER_B['worst']}",
-         f"{np.sqrt(ex_b.worst.value) * 100:.1f} cm", "62 cm", f"{swing_b['worst']:.3f}"],
+        [
+            "best",
+            f"{ex_b.best.value:.4g}",
+            f"{PAPER_B['best']}",
+            f"{np.sqrt(ex_b.best.value) * 100:.1f} cm",
+            "19 cm",
+            f"{swing_b['best']:.3f}",
+        ],
+        [
+            "worst",
+            f"{ex_b.worst.value:.4g}",
+            f"{PAPER_B['worst']}",
+            f"{np.sqrt(ex_b.worst.value) * 100:.1f} cm",
+            "62 cm",
+            f"{swing_b['worst']:.3f}",
+        ],
         ["worst/best", f"{ex_b.ratio:.3g}", f"{PAPER_B['ratio']}", "", "", ""],
     ]
     body = [
@@ -372,8 +421,7 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
         "0.05 m along the two DH segments of every link, ρ = 1 m⁻³ (the paper used CAD models, "
         "so absolute values differ; the ratio is comparable). Path-length point error (eq. 2). "
         "'Cube' is the paper's equivalent translation of a 1 m cube, √ô_1.</p>",
-        _table(["case", "ô_1 ours", "ô_1 paper", "cube ours", "cube paper", "swing (rad)"],
-               rows_b),
+        _table(["case", "ô_1 ours", "ô_1 paper", "cube ours", "cube paper", "swing (rad)"], rows_b),
         f'<img src="{figures[1]}" alt="free-swinging best and worst, before and after">',
         f'<img src="{figures[2]}" alt="measures along the manifold">',
         "<h3>D. Franka Panda, free-swinging failure of every joint</h3>",
@@ -381,9 +429,15 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
     if panda is None:
         body.append(f"<p class='note'>Skipped: {html.escape(panda_note)}</p>")
     else:
-        rows_d = [[j, f"{v['best']:.4g}", f"{v['worst']:.4g}",
-                   "—" if v["ratio"] is None else f"{v['ratio']:.3g}"]
-                  for j, v in panda["joints"].items()]
+        rows_d = [
+            [
+                j,
+                f"{v['best']:.4g}",
+                f"{v['worst']:.4g}",
+                "—" if v["ratio"] is None else f"{v['ratio']:.3g}",
+            ]
+            for j, v in panda["joints"].items()
+        ]
         body.append(
             "<p>Tool pose of the ready configuration q = (0, −π/4, 0, −3π/4, 0, π/2, π/4), "
             "gravity (0, 0, −9.81), collision meshes at ρ = 1 m⁻³, path-length error; "
