@@ -1,4 +1,5 @@
-"""The ``faultkin`` command: robot summaries, failure measures and the reproduction report.
+"""The ``faultkin`` command: robot summaries, failure measures, redundancy and fault-tolerant
+design tools, and the reproduction report.
 
 ROBOT is a built-in name (rrc-k1207i, paredis-5dof, paredis-8dof, planar-N, panda), a robot file
 (.toml) or a URDF (.urdf, with --tip and --package-dir). Bad input exits with status 2 and a
@@ -31,6 +32,8 @@ app = typer.Typer(
         "  faultkin measures rrc-k1207i --q 0,-1,-1,-1.5,0,-1,0 --failure calibration:0.1\n"
         "  faultkin measures arm.urdf --tip tool0 --failure free-swinging --phi path --json\n"
         "  faultkin task planar-3 --path 2,0 --path 0,2\n"
+        "  faultkin ftws paredis-5dof --plane xz --spacing 0.05\n"
+        "  faultkin reliability --n 8 --m 7 --base 6\n"
         "  faultkin reproduce all --out report"
     ),
 )
@@ -544,6 +547,264 @@ def task(
             t.add_row("planned: completed failure cases", f"{done}/{data['total_cases']}")
             t.add_row("pseudo-inverse: failed cases", f"{pinv_failed}/{data['total_cases']}")
         _c.out.print(t)
+
+    _handle(run)
+
+
+def _json_or_table(json_: bool, data: dict, title: str, rows: list[tuple[str, str]]):
+    """Print ``data`` as JSON, or ``rows`` as a two-column table."""
+    if json_:
+        print(json.dumps(data, indent=2))
+        return
+    t = Table(title=title)
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    for a, b in rows:
+        t.add_row(a, b)
+    _c.out.print(t)
+
+
+@app.command(short_help="Reliability of k-out-of-n designs (PK section 2), --json.")
+def reliability(
+    n: Annotated[int, typer.Option(metavar="N", help="modules (joints) of the design")] = 8,
+    m: Annotated[int, typer.Option(metavar="M", help="modules that must work")] = 7,
+    base: Annotated[int, typer.Option(metavar="N0", help="joints of the non-redundant arm")] = 6,
+    r: Annotated[float, typer.Option(metavar="R", help="reliability of one module")] = 0.95,
+    json_: JsonOpt = False,
+):
+    """Reliability of an m-out-of-n design against an n0-joint series arm (PK eqs. 1-7): the
+    system reliabilities, their ratio (eq. 5), the crossover module reliability above which the
+    redundant design is better, and the exact coefficients of the unreliability expansions.
+
+    \b
+    Examples:
+      faultkin reliability                      # the paper's 8-DOF (7 needed) vs 6-DOF
+      faultkin reliability --n 10 --m 8 --r 0.9 --json
+    """
+    from . import reliability as rel
+
+    def run():
+        data = {
+            "n": n,
+            "m": m,
+            "n_base": base,
+            "r": r,
+            "design": float(rel.k_out_of_n(r, n, m)),
+            "series_base": float(rel.series(r, base)),
+            "relative": float(rel.relative_reliability(r, n, m, base)),
+            "crossover": rel.crossover(n, m, base),
+            "unreliability_coefficients": rel.unreliability_coefficients(n, m),
+            "series_unreliability_coefficients": rel.unreliability_coefficients(base, base),
+        }
+        cross = data["crossover"]
+        _json_or_table(
+            json_,
+            data,
+            f"{m}-out-of-{n} design vs a {base}-joint series arm, module reliability {r}",
+            [
+                (f"R, {m}-out-of-{n} (eq. 3)", f"{data['design']:.6g}"),
+                (f"R, {base} in series (eq. 2)", f"{data['series_base']:.6g}"),
+                ("ratio (eq. 5)", f"{data['relative']:.6g}"),
+                ("crossover module reliability", "none" if cross is None else f"{cross:.6g}"),
+                ("unreliability coefficients (eq. 6)", str(data["unreliability_coefficients"])),
+                ("series coefficients (eq. 7)", str(data["series_unreliability_coefficients"])),
+            ],
+        )
+
+    _handle(run)
+
+
+@app.command(short_help="Local fault tolerance at a configuration (PK 4.1), --json.")
+def tolerance(
+    robot: RobotArg,
+    q: Annotated[
+        list[str] | None,
+        typer.Option("--q", metavar="Q", help="configuration, n values (default: mid-range)"),
+    ] = None,
+    k: Annotated[int, typer.Option(metavar="K", help="number of failed joints")] = 1,
+    task: Annotated[
+        str, typer.Option(metavar="TASK", help="position | pose | comma-separated Jacobian rows")
+    ] = "position",
+    tip: TipOpt = None,
+    package_dir: PkgOpt = None,
+    json_: JsonOpt = False,
+):
+    """The minimum singular value of every k-reduced order derivative (ROD) Jacobian at Q, the
+    measure (their minimum; 0 means internally singular), the worst failure set, and the
+    classification of PK Fig. 5.
+
+    \b
+    Examples:
+      faultkin tolerance planar-3 --q 0.3,1.2,0.8
+      faultkin tolerance rrc-k1207i --task pose --json
+    """
+    from .tolerance import local_fault_tolerance
+
+    def run():
+        r = _robot(robot, tip, package_dir, "none")
+        qq = _q(r, q)
+        rows = task if task in ("position", "pose") else [int(v) for v in _floats(task, "--task")]
+        lft = local_fault_tolerance(r, qq, k=k, task=rows)
+        failed = [list(map(int, f)) for f in np.atleast_2d(lft.failed)]
+        sigma = np.atleast_1d(lft.sigma).tolist()
+        data = {
+            "robot": r.name,
+            "q": qq.tolist(),
+            "k": k,
+            "task": task,
+            "failed_sets": failed,
+            "sigma": sigma,
+            "measure": float(lft.measure),
+            "worst": list(map(int, np.atleast_1d(lft.worst))),
+            "classification": str(lft.classification),
+        }
+        rows_out = [
+            (f"σ_min without joints {f}", f"{s:.6g}") for f, s in zip(failed, sigma, strict=True)
+        ]
+        rows_out += [
+            ("measure (min over RODs)", f"{data['measure']:.6g}"),
+            ("worst failure set", str(data["worst"])),
+            ("classification", data["classification"]),
+        ]
+        _json_or_table(json_, data, f"{r.name}: local {k}-fault tolerance ({task})", rows_out)
+
+    _handle(run)
+
+
+@app.command(short_help="Fault-tolerant workspace of a robot (PK section 3), --json.")
+def ftws(
+    robot: RobotArg,
+    k: Annotated[int, typer.Option(metavar="K", help="number of failed joints")] = 1,
+    plane: Annotated[
+        str | None, typer.Option(metavar="PLANE", help="xy | xz | yz cross-section (default: own)")
+    ] = None,
+    spacing: Annotated[float | None, typer.Option(metavar="M", help="grid cell size (m)")] = None,
+    resolution: Annotated[
+        int, typer.Option(metavar="N", help="cells along the longest axis")
+    ] = 100,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="write the map as PNG")] = None,
+    tip: TipOpt = None,
+    package_dir: PkgOpt = None,
+    json_: JsonOpt = False,
+):
+    """The points every k-ROD reaches with its failed joints frozen at every angle: area or
+    volume with its error estimate (planar arms: their own plane; spatial: --plane or the
+    volume).
+
+    \b
+    Examples:
+      faultkin ftws planar-4 --resolution 200
+      faultkin ftws paredis-5dof --plane xz --spacing 0.05 --plot ftws.png
+    """
+    from .workspace import ftws as run_ftws
+
+    def run():
+        r = _robot(robot, tip, package_dir, "none")
+        result = run_ftws(
+            r, k=k, plane=plane, spacing=spacing, resolution=resolution, progress=not json_
+        )
+        data = result.to_dict()
+        if plot:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            fig = result.plot()
+            fig = getattr(fig, "figure", fig)
+            fig.savefig(plot, dpi=110, bbox_inches="tight")
+        _json_or_table(
+            json_,
+            data,
+            f"{r.name}: {k}-fault-tolerant workspace",
+            [
+                ("measure (area or volume)", f"{data['measure']:.6g} ± {data['error']:.2g}"),
+                (
+                    "cells inside / uncertain / total",
+                    f"{data['inside']} / {data['uncertain']} / {data['cells']}",
+                ),
+                ("RODs checked", str(data["rods"])),
+                ("method", data["method"]),
+                ("time (s)", f"{data['elapsed_s']:.2f}"),
+            ],
+        )
+
+    _handle(run)
+
+
+@app.command(short_help="Best and worst postures on the self-motion manifold (EM section V).")
+def extremes(
+    robot: RobotArg,
+    pose: Annotated[
+        str,
+        typer.Option(metavar="T", help="hand pose: 12 values (rows of the top 3x4) or 16 values"),
+    ],
+    joint: Annotated[int, typer.Option(metavar="I", help="failed joint index (0-based)")] = 0,
+    failure: Annotated[
+        str,
+        typer.Option(
+            metavar="MODE", help="calibration:VALUE | locked[:Q,...] | free-swinging[:GX,GY,GZ]"
+        ),
+    ] = "calibration:0.1",
+    phi: Annotated[str, typer.Option(metavar="PHI", help="path | euclidean")] = "euclidean",
+    objects: Annotated[
+        str | None, typer.Option(metavar="SET|FILE", help="object set or objects FILE (.toml)")
+    ] = None,
+    tip: TipOpt = None,
+    package_dir: PkgOpt = None,
+    json_: JsonOpt = False,
+):
+    """Traces every self-motion manifold of the hand pose T inside the joint limits and returns
+    the configurations with the least and the most ô_I (EM eq. 22) under FAILURE, refined by
+    gradient projection: how much reconfiguring the arm can reduce what a failure does.
+
+    \b
+    Examples:
+      faultkin extremes rrc-k1207i --pose 0,0,-1,-0.25,0,1,0,-0.6,1,0,0,0 --joint 0 \\
+          --failure free-swinging:-9.81,0,0 --phi path --objects cylinders
+    """
+    from .objectives import measure as measure_objective
+    from .self_motion import extremes as find_extremes
+    from .self_motion import self_motion
+
+    def run():
+        r = _robot(robot, tip, package_dir, "collision")
+        vals = _floats(pose, "--pose")
+        if len(vals) not in (12, 16):
+            raise InvalidArgumentError(f"--pose: expected 12 or 16 values, got {len(vals)}")
+        T = np.eye(4)
+        T[:3, :] = np.reshape(vals[:12], (3, 4))
+        if len(vals) == 16:
+            T = np.reshape(vals, (4, 4))
+        if not 0 <= joint < r.n:
+            raise InvalidArgumentError(f"--joint: expected 0..{r.n - 1}, got {joint}")
+        _, objs = objects_for(r, objects)
+        q0 = _q(r, None)
+        f = parse_failure(failure, r, q0)
+        branches = self_motion(r, T)
+        ext = find_extremes(branches, measure_objective(r, joint, f, objs, phi))
+        data = {
+            "robot": r.name,
+            "joint": joint,
+            "failure": failure,
+            "phi": phi,
+            "branches": len(branches),
+            "best": float(ext.best.value),
+            "worst": float(ext.worst.value),
+            "ratio": float(ext.ratio),
+            "q_best": np.asarray(ext.best.q).tolist(),
+            "q_worst": np.asarray(ext.worst.q).tolist(),
+        }
+        _json_or_table(
+            json_,
+            data,
+            f"{r.name}: extremes of ô_{joint} over {len(branches)} self-motion branches",
+            [
+                ("best ô", f"{data['best']:.6g}"),
+                ("worst ô", f"{data['worst']:.6g}"),
+                ("worst / best", f"{data['ratio']:.4g}"),
+                ("q best", " ".join(f"{v:.4f}" for v in data["q_best"])),
+                ("q worst", " ".join(f"{v:.4f}" for v in data["q_worst"])),
+            ],
+        )
 
     _handle(run)
 
