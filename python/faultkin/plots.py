@@ -83,6 +83,15 @@ _EDGES = [
 ]
 
 
+def box_edges(T, size, center=(0.0, 0.0, 0.0)) -> list[np.ndarray]:
+    """The 12 edges, each (2, 3), of an axis-aligned box of edge lengths ``size`` about
+    ``center`` in the frame of the transform ``T`` (4, 4), in world coordinates."""
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    corners = np.asarray(center, dtype=float) + signs * (np.asarray(size, dtype=float) / 2.0)
+    w = corners @ T[:3, :3].T + T[:3, 3]
+    return [w[[a, b]] for a, b in _EDGES]
+
+
 def _box_corners(T, moments):
     c, axes, half = equivalent_box(moments)
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])

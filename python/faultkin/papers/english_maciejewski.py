@@ -105,33 +105,11 @@ def free_swinging(robot, sm, gravity=GRAVITY_B, objects=None, joint: int = 0):
     return ex, swing, np.asarray(f.values(sm.points))
 
 
-def _box_edges(T, size, center):
-    s = np.asarray(size) / 2.0
-    c = np.asarray(center)
-    corners = np.array(
-        [c + s * np.array([x, y, z]) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
-    )
-    w = corners @ T[:3, :3].T + T[:3, 3]
-    edges = [
-        (0, 1),
-        (1, 3),
-        (3, 2),
-        (2, 0),
-        (4, 5),
-        (5, 7),
-        (7, 6),
-        (6, 4),
-        (0, 4),
-        (1, 5),
-        (2, 6),
-        (3, 7),
-    ]
-    return [w[[a, b]] for a, b in edges]
-
-
 def _draw_l(ax, T, color, lw=1.0):
+    from ..plots import box_edges
+
     for size, center in L_PARTS:
-        for seg in _box_edges(T, size, center):
+        for seg in box_edges(T, size, center):
             ax.plot(seg[:, 0], seg[:, 1], seg[:, 2], color=color, lw=lw)
 
 
