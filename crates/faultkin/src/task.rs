@@ -19,21 +19,10 @@ use crate::robot::{JointType, Robot};
 pub struct TaskRows(Vec<usize>);
 
 impl TaskRows {
-    /// Validates a list of distinct rows in 0..6.
+    /// Validates a list of distinct rows in 0..6 (as [`crate::ik::Task::from_rows`] does),
+    /// keeping their order.
     pub fn new(rows: &[usize]) -> Result<Self> {
-        if rows.is_empty() {
-            return Err(FaultkinError::invalid("task rows must not be empty"));
-        }
-        for (k, &r) in rows.iter().enumerate() {
-            if r >= 6 {
-                return Err(FaultkinError::invalid(format!(
-                    "task row {r} is out of range (rows index [vx, vy, vz, wx, wy, wz], 0..5)"
-                )));
-            }
-            if rows[..k].contains(&r) {
-                return Err(FaultkinError::invalid(format!("task row {r} is repeated")));
-            }
-        }
+        crate::ik::Task::from_rows(rows)?;
         Ok(Self(rows.to_vec()))
     }
 

@@ -55,20 +55,7 @@ pub fn subsets(n: usize, k: usize) -> Vec<Vec<usize>> {
 
 /// Validates task rows (indices into the Jacobian rows `[v; ω]`, each below 6, no repeats).
 pub fn check_rows(rows: &[usize]) -> Result<()> {
-    if rows.is_empty() {
-        return Err(FaultkinError::invalid("task rows must not be empty"));
-    }
-    for (i, &r) in rows.iter().enumerate() {
-        if r >= 6 {
-            return Err(FaultkinError::invalid(format!(
-                "task row {r} (rows[{i}]) is out of range: rows index [vx, vy, vz, wx, wy, wz], 0..=5"
-            )));
-        }
-        if rows[..i].contains(&r) {
-            return Err(FaultkinError::invalid(format!("task row {r} is repeated")));
-        }
-    }
-    Ok(())
+    crate::ik::Task::from_rows(rows).map(|_| ())
 }
 
 /// The unit normal of the plane the arm moves in, if every revolute axis is parallel to one
