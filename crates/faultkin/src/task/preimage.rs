@@ -1,0 +1,296 @@
+//! The preimage of a sampled path (PK Fig. 7): self-motion manifolds traced by continuation
+//! at α = 0 and carried along the path.
+
+use nalgebra::IsometryMatrix3;
+
+use super::solver::{within_limits, wrapped_distance, NewtonOptions, TaskRows, TaskSolver};
+use crate::batch::for_each_row;
+use crate::error::{check_finite, FaultkinError, Result};
+use crate::robot::{JointType, Robot};
+
+/// One connected self-motion manifold of a target, traced by continuation.
+#[derive(Debug, Clone)]
+pub struct Branch {
+    /// Postures along the manifold, `len × n` row-major, ordered.
+    pub points: Vec<f64>,
+    /// Whether the manifold closes on itself (a loop); otherwise it ends at joint limits.
+    pub closed: bool,
+}
+
+/// Options of the self-motion tracing.
+#[derive(Debug, Clone, Copy)]
+pub struct TraceOptions {
+    /// Continuation step along the manifold (joint-space arc length).
+    pub step: f64,
+    /// Largest number of points of one branch.
+    pub max_points: usize,
+    /// Stop at joint limits (open branches) instead of ignoring them.
+    pub qlim: bool,
+    pub newton: NewtonOptions,
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self {
+            step: 0.02,
+            max_points: 20_000,
+            qlim: false,
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+pub(super) fn check_one_redundancy(robot: &Robot, rows: &TaskRows) -> Result<()> {
+    if robot.n() != rows.m() + 1 {
+        return Err(FaultkinError::invalid(format!(
+            "this analysis needs exactly one degree of redundancy: the robot has {} joints for {} task coordinates",
+            robot.n(),
+            rows.m()
+        )));
+    }
+    Ok(())
+}
+
+/// Walks the manifold from `start` in direction `sign` until it closes or stops; returns the
+/// points after `start` and whether it closed.
+fn walk(
+    robot: &Robot,
+    solver: &mut TaskSolver,
+    rows: &TaskRows,
+    target: &IsometryMatrix3<f64>,
+    start: &[f64],
+    sign: f64,
+    opts: &TraceOptions,
+) -> (Vec<f64>, bool) {
+    let n = robot.n();
+    let (mut q, mut dir, mut prev_dir, mut dq) =
+        (start.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    solver.error(robot, &q, rows, target);
+    solver.tangent(robot, rows, &mut prev_dir);
+    prev_dir.iter_mut().for_each(|v| *v *= sign);
+    let mut out = Vec::new();
+    let mut travelled = 0.0;
+    let mut h = opts.step;
+    while out.len() / n < opts.max_points {
+        let mut cand: Vec<f64> = q.iter().zip(&prev_dir).map(|(a, d)| a + h * d).collect();
+        let newton = NewtonOptions {
+            max_step: opts.step * 4.0,
+            ..opts.newton
+        };
+        let ok = solver.project(robot, &mut cand, rows, target, None, &newton, &mut dq);
+        let moved = wrapped_distance(robot, &cand, &q);
+        if !ok || moved > 3.0 * h || solver.tangent(robot, rows, &mut dir) == 0.0 {
+            if h < opts.step / 64.0 {
+                return (out, false);
+            }
+            h *= 0.5;
+            continue;
+        }
+        if dir.iter().zip(&prev_dir).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+            dir.iter_mut().for_each(|v| *v = -*v);
+        }
+        if opts.qlim && !within_limits(robot, &cand) {
+            return (out, false);
+        }
+        travelled += moved;
+        if travelled > 4.0 * opts.step && wrapped_distance(robot, &cand, start) < 1.5 * opts.step {
+            return (out, true);
+        }
+        out.extend_from_slice(&cand);
+        q = cand;
+        prev_dir.copy_from_slice(&dir);
+        h = (h * 1.5).min(opts.step);
+    }
+    (out, false)
+}
+
+/// Every self-motion manifold of `target` that the `seeds` (rows of n values) reach, traced by
+/// continuation along the generalised cross product of the task Jacobian, with Newton
+/// correction (one degree of redundancy).
+pub fn trace_manifolds(
+    robot: &Robot,
+    rows: &TaskRows,
+    target: &IsometryMatrix3<f64>,
+    seeds: &[f64],
+    opts: &TraceOptions,
+) -> Result<Vec<Branch>> {
+    check_one_redundancy(robot, rows)?;
+    check_finite("seeds", seeds)?;
+    let n = robot.n();
+    let mut solver = TaskSolver::new(robot, rows);
+    let mut dq = vec![0.0; n];
+    let mut branches: Vec<Branch> = Vec::new();
+    for seed in seeds.chunks(n) {
+        let mut q = seed.to_vec();
+        if !solver.project(robot, &mut q, rows, target, None, &opts.newton, &mut dq) {
+            continue;
+        }
+        if opts.qlim && !within_limits(robot, &q) {
+            continue;
+        }
+        let known = branches.iter().any(|b| {
+            b.points
+                .chunks(n)
+                .any(|p| wrapped_distance(robot, p, &q) < 2.0 * opts.step)
+        });
+        if known {
+            continue;
+        }
+        let (forward, closed) = walk(robot, &mut solver, rows, target, &q, 1.0, opts);
+        let mut points = Vec::new();
+        if closed {
+            points.extend_from_slice(&q);
+            points.extend_from_slice(&forward);
+        } else {
+            let (backward, _) = walk(robot, &mut solver, rows, target, &q, -1.0, opts);
+            for p in backward.chunks(n).rev() {
+                points.extend_from_slice(p);
+            }
+            points.extend_from_slice(&q);
+            points.extend_from_slice(&forward);
+        }
+        branches.push(Branch { points, closed });
+    }
+    Ok(branches)
+}
+
+/// `count` postures spaced evenly by joint-space arc length along a branch (a loop is treated
+/// as periodic, its first point repeated at the end of the arc).
+pub fn resample(robot: &Robot, branch: &Branch, count: usize) -> Vec<f64> {
+    let n = robot.n();
+    let pts: Vec<&[f64]> = branch.points.chunks(n).collect();
+    let mut cum = vec![0.0];
+    let segments = if branch.closed {
+        pts.len()
+    } else {
+        pts.len().saturating_sub(1)
+    };
+    for s in 0..segments {
+        let (a, b) = (pts[s], pts[(s + 1) % pts.len()]);
+        cum.push(cum[s] + wrapped_distance(robot, a, b));
+    }
+    let total = *cum.last().unwrap_or(&0.0);
+    let mut out = Vec::with_capacity(count * n);
+    let mut seg = 0;
+    for c in 0..count {
+        let t = if branch.closed {
+            total * c as f64 / count as f64
+        } else if count > 1 {
+            total * c as f64 / (count - 1) as f64
+        } else {
+            0.0
+        };
+        while seg + 1 < segments && cum[seg + 1] < t {
+            seg += 1;
+        }
+        let (a, b) = (pts[seg.min(pts.len() - 1)], pts[(seg + 1) % pts.len()]);
+        let len = cum.get(seg + 1).copied().unwrap_or(cum[seg]) - cum[seg];
+        let s = if len > 0.0 {
+            ((t - cum[seg]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        for k in 0..n {
+            // b may be a wrapped copy of a revolute angle: step along the short way
+            let mut d = b[k] - a[k];
+            if robot.joints[k].kind == JointType::Revolute {
+                d = (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI;
+            }
+            out.push(a[k] + s * d);
+        }
+    }
+    out
+}
+
+/// The preimage θ(α, β) of one manifold along a sampled path.
+#[derive(Debug, Clone)]
+pub struct PreimageSheet {
+    /// `n_alpha × n_beta × n` postures.
+    pub thetas: Vec<f64>,
+    /// `n_alpha × n_beta`: whether the posture was found on the preimage of p(α).
+    pub valid: Vec<bool>,
+    pub closed: bool,
+}
+
+/// The preimage of a sampled path for one degree of redundancy. At α = 0 every manifold the seeds
+/// reach is traced and sampled at `n_beta` points evenly spaced in arc length: β ∈ [0, 1) is that
+/// normalised arc length. Each point is then carried along the path by minimum-norm Newton
+/// correction, which moves it normal to the self-motion manifold, so β keeps labelling the same
+/// strand. A point that cannot be carried is marked invalid (and carried on from its last valid
+/// posture).
+pub fn preimage(
+    robot: &Robot,
+    rows: &TaskRows,
+    targets: &[IsometryMatrix3<f64>],
+    n_beta: usize,
+    seeds: &[f64],
+    opts: &TraceOptions,
+) -> Result<Vec<PreimageSheet>> {
+    if targets.is_empty() || n_beta == 0 {
+        return Err(FaultkinError::invalid(
+            "preimage needs at least one path sample and one beta sample",
+        ));
+    }
+    let n = robot.n();
+    let branches = trace_manifolds(robot, rows, &targets[0], seeds, opts)?;
+    let n_alpha = targets.len();
+    let mut sheets = Vec::with_capacity(branches.len());
+    let mut solver = TaskSolver::new(robot, rows);
+    let mut dq = vec![0.0; n];
+    for branch in &branches {
+        // resampling interpolates between traced points: put them back on the manifold
+        let mut start = resample(robot, branch, n_beta);
+        for q in start.chunks_mut(n) {
+            solver.project(robot, q, rows, &targets[0], None, &opts.newton, &mut dq);
+        }
+        let mut thetas = vec![0.0; n_alpha * n_beta * n];
+        let mut valid = vec![false; n_alpha * n_beta];
+        thetas[..n_beta * n].copy_from_slice(&start);
+        valid[..n_beta].fill(true);
+        // Carry every strand along the path; strands are independent, so run them in parallel.
+        let mut strands = vec![0.0; n_beta * (n_alpha * (n + 1))];
+        let width = n_alpha * (n + 1);
+        for_each_row(
+            n_beta,
+            width,
+            &mut strands,
+            || (TaskSolver::new(robot, rows), vec![0.0; n]),
+            |(solver, dq), b, out| {
+                let mut q = start[b * n..(b + 1) * n].to_vec();
+                out[..n].copy_from_slice(&q);
+                out[n] = 1.0;
+                for i in 1..n_alpha {
+                    let mut cand = q.clone();
+                    let ok =
+                        solver.project(robot, &mut cand, rows, &targets[i], None, &opts.newton, dq)
+                            && wrapped_distance(robot, &cand, &q) < 0.5
+                            && (!opts.qlim || within_limits(robot, &cand));
+                    let o = &mut out[i * (n + 1)..(i + 1) * (n + 1)];
+                    if ok {
+                        q = cand;
+                        o[..n].copy_from_slice(&q);
+                        o[n] = 1.0;
+                    } else {
+                        o[..n].copy_from_slice(&q);
+                        o[n] = 0.0;
+                    }
+                }
+                Ok(())
+            },
+        )?;
+        for b in 0..n_beta {
+            for i in 0..n_alpha {
+                let src = &strands[b * width + i * (n + 1)..b * width + (i + 1) * (n + 1)];
+                thetas[(i * n_beta + b) * n..(i * n_beta + b + 1) * n].copy_from_slice(&src[..n]);
+                valid[i * n_beta + b] = src[n] > 0.5;
+            }
+        }
+        sheets.push(PreimageSheet {
+            thetas,
+            valid,
+            closed: branch.closed,
+        });
+    }
+    Ok(sheets)
+}
