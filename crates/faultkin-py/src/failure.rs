@@ -41,12 +41,14 @@ impl Spec {
                 let rows = match shape.as_slice() {
                     [m] if *m == n => 1,
                     [r, m] if *m == n => *r,
-                    _ => return Err(dimension(
-                        py,
-                        format!(
+                    _ => {
+                        return Err(dimension(
+                            py,
+                            format!(
                             "JointErrors errors: expected shape ({n},) or (N, {n}), got {shape:?}"
                         ),
-                    )),
+                        ))
+                    }
                 };
                 FailureMode::Given {
                     rows,
