@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Sets up .venv and runs every test: the Rust core's (cargo test) and the Python package's (pytest).
+# Sets up .venv and runs every check: formatting and lints (cargo fmt, clippy, ruff), the Rust
+# core's tests (cargo test) and the Python package's (pytest).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 . .venv/bin/activate
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+ruff check --quiet python tests benchmarks examples
 cargo test -p faultkin
 python -m pytest -q
