@@ -28,7 +28,7 @@ PLANAR_START = [1.31, -1.904, 0.176]
 # held: 6 task coordinates, 7 joints.
 EQ37 = np.array([[0, 0, -1, -0.25], [0, 1, 0, -0.60], [1, 0, 0, 0], [0, 0, 0, 1.0]])
 SPATIAL_SHIFT = [0.0, 0.15, 0.0]
-SPATIAL_START = [-3.0709, -4.8407, -1.4099, -2.4652, 9.6308, -2.5462, 1.5714]
+SPATIAL_START = [2.0663, -3.0038, -2.3624, -2.6642, -4.4849, -1.3815, -5.9394]
 FAILURE_TIMES = 20  # failure instants per joint, evenly spread over the motion
 GAIN = 200.0  # null-space pull toward the plan (1/s)
 

@@ -6,7 +6,9 @@ use nalgebra::IsometryMatrix3;
 use super::solver::{within_limits, wrapped_distance, NewtonOptions, TaskRows, TaskSolver};
 use crate::batch::for_each_row;
 use crate::error::{check_finite, FaultkinError, Result};
+use crate::ik::Task;
 use crate::robot::{JointType, Robot};
+use crate::self_motion::{self_motion, Seeds, SelfMotionOptions};
 
 /// One connected self-motion manifold of a target, traced by continuation.
 #[derive(Debug, Clone)]
@@ -51,62 +53,10 @@ pub(super) fn check_one_redundancy(robot: &Robot, rows: &TaskRows) -> Result<()>
     Ok(())
 }
 
-/// Walks the manifold from `start` in direction `sign` until it closes or stops; returns the
-/// points after `start` and whether it closed.
-fn walk(
-    robot: &Robot,
-    solver: &mut TaskSolver,
-    rows: &TaskRows,
-    target: &IsometryMatrix3<f64>,
-    start: &[f64],
-    sign: f64,
-    opts: &TraceOptions,
-) -> (Vec<f64>, bool) {
-    let n = robot.n();
-    let (mut q, mut dir, mut prev_dir, mut dq) =
-        (start.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    solver.error(robot, &q, rows, target);
-    solver.tangent(robot, rows, &mut prev_dir);
-    prev_dir.iter_mut().for_each(|v| *v *= sign);
-    let mut out = Vec::new();
-    let mut travelled = 0.0;
-    let mut h = opts.step;
-    while out.len() / n < opts.max_points {
-        let mut cand: Vec<f64> = q.iter().zip(&prev_dir).map(|(a, d)| a + h * d).collect();
-        let newton = NewtonOptions {
-            max_step: opts.step * 4.0,
-            ..opts.newton
-        };
-        let ok = solver.project(robot, &mut cand, rows, target, None, &newton, &mut dq);
-        let moved = wrapped_distance(robot, &cand, &q);
-        if !ok || moved > 3.0 * h || solver.tangent(robot, rows, &mut dir) == 0.0 {
-            if h < opts.step / 64.0 {
-                return (out, false);
-            }
-            h *= 0.5;
-            continue;
-        }
-        if dir.iter().zip(&prev_dir).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
-            dir.iter_mut().for_each(|v| *v = -*v);
-        }
-        if opts.qlim && !within_limits(robot, &cand) {
-            return (out, false);
-        }
-        travelled += moved;
-        if travelled > 4.0 * opts.step && wrapped_distance(robot, &cand, start) < 1.5 * opts.step {
-            return (out, true);
-        }
-        out.extend_from_slice(&cand);
-        q = cand;
-        prev_dir.copy_from_slice(&dir);
-        h = (h * 1.5).min(opts.step);
-    }
-    (out, false)
-}
-
 /// Every self-motion manifold of `target` that the `seeds` (rows of n values) reach, traced by
-/// continuation along the generalised cross product of the task Jacobian, with Newton
-/// correction (one degree of redundancy).
+/// the continuation of [`crate::self_motion::self_motion`] (one degree of redundancy). With
+/// limits ignored, revolute angles are equivalent modulo 2π, so a branch that repeats an earlier
+/// one shifted by whole turns is dropped.
 pub fn trace_manifolds(
     robot: &Robot,
     rows: &TaskRows,
@@ -116,40 +66,32 @@ pub fn trace_manifolds(
 ) -> Result<Vec<Branch>> {
     check_one_redundancy(robot, rows)?;
     check_finite("seeds", seeds)?;
+    let sm = SelfMotionOptions {
+        task: Task::from_rows(rows.rows())?,
+        step: opts.step,
+        qlim: opts.qlim,
+        seeds: Seeds::Given(seeds.to_vec()),
+        seed: 0,
+        max_points: opts.max_points,
+    };
     let n = robot.n();
-    let mut solver = TaskSolver::new(robot, rows);
-    let mut dq = vec![0.0; n];
     let mut branches: Vec<Branch> = Vec::new();
-    for seed in seeds.chunks(n) {
-        let mut q = seed.to_vec();
-        if !solver.project(robot, &mut q, rows, target, None, &opts.newton, &mut dq) {
+    for b in self_motion(robot, target, &sm)? {
+        if b.rows < 2 {
             continue;
         }
-        if opts.qlim && !within_limits(robot, &q) {
-            continue;
-        }
-        let known = branches.iter().any(|b| {
-            b.points
+        let first = &b.q[..n];
+        let repeated = branches.iter().any(|k| {
+            k.points
                 .chunks(n)
-                .any(|p| wrapped_distance(robot, p, &q) < 2.0 * opts.step)
+                .any(|p| wrapped_distance(robot, p, first) < 2.0 * opts.step)
         });
-        if known {
-            continue;
+        if !repeated {
+            branches.push(Branch {
+                points: b.q,
+                closed: b.closed,
+            });
         }
-        let (forward, closed) = walk(robot, &mut solver, rows, target, &q, 1.0, opts);
-        let mut points = Vec::new();
-        if closed {
-            points.extend_from_slice(&q);
-            points.extend_from_slice(&forward);
-        } else {
-            let (backward, _) = walk(robot, &mut solver, rows, target, &q, -1.0, opts);
-            for p in backward.chunks(n).rev() {
-                points.extend_from_slice(p);
-            }
-            points.extend_from_slice(&q);
-            points.extend_from_slice(&forward);
-        }
-        branches.push(Branch { points, closed });
     }
     Ok(branches)
 }

@@ -255,24 +255,6 @@ impl TaskSolver {
         self.rhs.fill(0.0);
         solve_in_place(&mut self.square, m, &mut self.rhs).unwrap_or(0.0)
     }
-
-    /// A unit tangent of the self-motion manifold at the kinematics in `self.kin` (one degree of
-    /// redundancy): the generalised cross product `ν_c = (−1)^c det(J without column c)`,
-    /// normalised. Returns its norm before normalisation (0 at a singularity).
-    pub(super) fn tangent(&mut self, robot: &Robot, rows: &TaskRows, out: &mut [f64]) -> f64 {
-        let n = self.n;
-        let mut norm2 = 0.0;
-        for c in 0..n {
-            let d = self.rod_det(robot, rows, c);
-            out[c] = if c % 2 == 0 { d } else { -d };
-            norm2 += d * d;
-        }
-        let norm = norm2.sqrt();
-        if norm > 0.0 {
-            out.iter_mut().for_each(|v| *v /= norm);
-        }
-        norm
-    }
 }
 
 /// Joint-space distance with revolute joints compared modulo 2π.
