@@ -12,6 +12,6 @@ mod preimage;
 mod solver;
 
 pub use acceptability::{acceptability, follow_rod, follow_rod_until, AcceptOptions};
-pub use preimage::{preimage, resample, trace_manifolds, Branch, PreimageSheet, TraceOptions};
+pub use preimage::{preimage, resample, trace_manifolds, PreimageSheet, TraceOptions};
 pub(crate) use solver::solve_in_place;
 pub use solver::{interpolate_pose, path_pose, NewtonOptions, TaskRows, TaskSolver};

@@ -8,16 +8,7 @@ use crate::batch::for_each_row;
 use crate::error::{check_finite, FaultkinError, Result};
 use crate::ik::Task;
 use crate::robot::{JointType, Robot};
-use crate::self_motion::{self_motion, Seeds, SelfMotionOptions};
-
-/// One connected self-motion manifold of a target, traced by continuation.
-#[derive(Debug, Clone)]
-pub struct Branch {
-    /// Postures along the manifold, `len × n` row-major, ordered.
-    pub points: Vec<f64>,
-    /// Whether the manifold closes on itself (a loop); otherwise it ends at joint limits.
-    pub closed: bool,
-}
+use crate::self_motion::{self_motion, Branch, Seeds, SelfMotionOptions};
 
 /// Options of the self-motion tracing.
 #[derive(Debug, Clone, Copy)]
@@ -82,15 +73,11 @@ pub fn trace_manifolds(
         }
         let first = &b.q[..n];
         let repeated = branches.iter().any(|k| {
-            k.points
-                .chunks(n)
+            k.q.chunks(n)
                 .any(|p| wrapped_distance(robot, p, first) < 2.0 * opts.step)
         });
         if !repeated {
-            branches.push(Branch {
-                points: b.q,
-                closed: b.closed,
-            });
+            branches.push(b);
         }
     }
     Ok(branches)
@@ -100,7 +87,7 @@ pub fn trace_manifolds(
 /// as periodic, its first point repeated at the end of the arc).
 pub fn resample(robot: &Robot, branch: &Branch, count: usize) -> Vec<f64> {
     let n = robot.n();
-    let pts: Vec<&[f64]> = branch.points.chunks(n).collect();
+    let pts: Vec<&[f64]> = branch.q.chunks(n).collect();
     let mut cum = vec![0.0];
     let segments = if branch.closed {
         pts.len()
