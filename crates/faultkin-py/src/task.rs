@@ -206,6 +206,7 @@ pub fn _follow_rod(
         &tr,
         &t,
         start,
+        t.len() - 1,
         &q0,
         frozen,
         &opts,

@@ -42,39 +42,11 @@ impl Default for AcceptOptions {
     }
 }
 
-/// Follows the path from sample `start` to the end with joint `frozen` held, by continuation of
-/// the square ROD. Returns `None` when it reaches α = 1, or `Some(l)`: the path sample it could
-/// not reach (an internal singularity — `det J_ROD` vanishing or changing sign — a lost path,
-/// or a joint limit).
+/// Follows the path from sample `start` to sample `end` with joint `frozen` held, by
+/// continuation of the square ROD, leaving the posture reached in `q`. Returns `None` when it
+/// reaches `end`, or `Some(l)`: the path sample it could not reach (an internal singularity —
+/// `det J_ROD` vanishing or changing sign — a lost path, or a joint limit).
 pub fn follow_rod(
-    robot: &Robot,
-    rows: &TaskRows,
-    targets: &[IsometryMatrix3<f64>],
-    start: usize,
-    q0: &[f64],
-    frozen: usize,
-    opts: &AcceptOptions,
-    solver: &mut TaskSolver,
-    q: &mut [f64],
-    dq: &mut [f64],
-) -> Option<usize> {
-    follow_rod_until(
-        robot,
-        rows,
-        targets,
-        start,
-        targets.len() - 1,
-        q0,
-        frozen,
-        opts,
-        solver,
-        q,
-        dq,
-    )
-}
-
-/// [`follow_rod`] up to path sample `end` only, leaving the posture reached there in `q`.
-pub fn follow_rod_until(
     robot: &Robot,
     rows: &TaskRows,
     targets: &[IsometryMatrix3<f64>],
@@ -220,8 +192,11 @@ pub fn acceptability(
                     return Ok(());
                 }
                 let full = |solver: &mut TaskSolver, q: &mut [f64], dq: &mut [f64]| {
-                    follow_rod(robot, rows, targets, i, q0, frozen, opts, solver, q, dq)
-                        .map_or(-1.0, |l| l as f64)
+                    let end = targets.len() - 1;
+                    follow_rod(
+                        robot, rows, targets, i, end, q0, frozen, opts, solver, q, dq,
+                    )
+                    .map_or(-1.0, |l| l as f64)
                 };
                 let (Some(nc), Some(nd)) = (next_codes, next_dets) else {
                     out[0] = if det0.abs() < opts.singular_det {
@@ -235,7 +210,7 @@ pub fn acceptability(
                     out[0] = full(solver, q, dq);
                     return Ok(());
                 }
-                if let Some(l) = follow_rod_until(
+                if let Some(l) = follow_rod(
                     robot,
                     rows,
                     targets,

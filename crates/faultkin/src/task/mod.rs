@@ -11,7 +11,7 @@ mod acceptability;
 mod preimage;
 mod solver;
 
-pub use acceptability::{acceptability, follow_rod, follow_rod_until, AcceptOptions};
+pub use acceptability::{acceptability, follow_rod, AcceptOptions};
 pub use preimage::{preimage, resample, trace_manifolds, PreimageSheet, TraceOptions};
 pub(crate) use solver::solve_in_place;
 pub use solver::{interpolate_pose, path_pose, NewtonOptions, TaskRows, TaskSolver};
