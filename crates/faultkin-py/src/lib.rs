@@ -42,7 +42,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(models::_planar, m)?)?;
     m.add_function(wrap_pyfunction!(task::_preimage, m)?)?;
     m.add_function(wrap_pyfunction!(task::_acceptability, m)?)?;
-    m.add_function(wrap_pyfunction!(task::_follow_rod, m)?)?;
     m.add_function(wrap_pyfunction!(task::_project_to_path, m)?)?;
     m.add_function(wrap_pyfunction!(task::_simulate, m)?)?;
     m.add_class::<redundancy::PyObjective>()?;

@@ -164,59 +164,6 @@ pub fn _acceptability<'py>(
     Ok((codes, array(py, dets, &[n_alpha, n_beta])?))
 }
 
-/// Follows the path from sample `start` and posture `q0` with joint `frozen` held: -1 when it
-/// reaches the end, else the sample index where the ROD is blocked.
-#[pyfunction]
-#[pyo3(signature = (robot, samples, task_rows, start, q0, frozen, singular_det = 1e-6, max_jump = 0.25, qlim = false))]
-pub fn _follow_rod(
-    py: Python<'_>,
-    robot: PyRef<'_, PyRobot>,
-    samples: &Bound<'_, PyAny>,
-    task_rows: Vec<usize>,
-    start: usize,
-    q0: Vec<f64>,
-    frozen: usize,
-    singular_det: f64,
-    max_jump: f64,
-    qlim: bool,
-) -> PyResult<i64> {
-    let r = &robot.inner;
-    let n = r.n();
-    let t = targets(py, samples)?;
-    let tr = rows(py, task_rows)?;
-    if q0.len() != n || frozen >= n || start >= t.len() {
-        return Err(invalid(
-            py,
-            format!(
-                "follow_rod: need q0 of length {n}, frozen < {n}, start < {}",
-                t.len()
-            ),
-        ));
-    }
-    let opts = AcceptOptions {
-        singular_det,
-        max_jump,
-        qlim,
-        ..AcceptOptions::default()
-    };
-    let mut solver = task::TaskSolver::new(r, &tr);
-    let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
-    Ok(task::follow_rod(
-        r,
-        &tr,
-        &t,
-        start,
-        t.len() - 1,
-        &q0,
-        frozen,
-        &opts,
-        &mut solver,
-        &mut q,
-        &mut dq,
-    )
-    .map_or(-1, |l| l as i64))
-}
-
 /// Projects each row of `qs` (N, n) onto the path sample `indices[r]` by minimum-norm Newton
 /// steps; returns `(q (N, n), converged (N,))`.
 #[pyfunction]
