@@ -244,8 +244,8 @@ def reproduce(out_dir, progress=silent_progress, quick=False) -> Section:
         "calibration error (Euclidean point error, eq. 3) and a free-swinging failure under "
         "gravity −z (path-length point error, eq. 2), objects at ρ = 1 m⁻³. A free-swinging "
         "ô_i is 0 where gravity exerts no torque about joint i (a vertical axis, or the outboard "
-        "centre of mass already lowest), so the planar arm, whose axes are vertical, does not "
-        "move. The papers give no "
+        "centre of mass already lowest); robots without link masses (the PK templates and the "
+        "planar arm) have no free-swinging failure, and their column says so. The papers give no "
         "numbers for these configurations; the reference column is an independent evaluation of "
         "the same quantity (eq. 22 summed object by object; the Panda's volume from trimesh)."
     )
