@@ -215,18 +215,23 @@ pub fn simulate(
         if !pinv_apply(&neg_e, &mut jjt, &mut y, &mut dq) {
             break;
         }
-        // secondary gradient, projected onto the null space: (1 − J⁺J)∇h
-        let i_lo = ((alpha * (samples - 1) as f64).round() as usize).min(samples - 1);
+        // secondary gradient ∇h from the sampled data, interpolated linearly in α; it is
+        // projected onto the null space, (1 − J⁺J)∇h, below
+        let x = alpha * (samples - 1) as f64;
+        let i0 = (x.floor() as usize).min(samples.saturating_sub(2));
+        let i1 = (i0 + 1).min(samples - 1);
+        let frac = (x - i0 as f64).clamp(0.0, 1.0);
+        let at = |v: &[f64], c: usize| v[i0 * n + c] + frac * (v[i1 * n + c] - v[i0 * n + c]);
         match secondary {
             Secondary::None => grad.fill(0.0),
             Secondary::Track { thetas, gain } => {
                 for c in 0..n {
-                    grad[c] = gain * (thetas[i_lo * n + c] - q[c]);
+                    grad[c] = gain * (at(thetas, c) - q[c]);
                 }
             }
             Secondary::Intervals { lower, upper, gain } => {
                 for c in 0..n {
-                    grad[c] = gain * interval_pull(q[c], lower[i_lo * n + c], upper[i_lo * n + c]);
+                    grad[c] = gain * interval_pull(q[c], at(lower, c), at(upper, c));
                 }
             }
         }
