@@ -191,6 +191,18 @@ fn unlimited_revolute(robot: &Robot, j: usize, qlim: bool) -> bool {
         && (!qlim || finite_range(robot, j).map_or(true, |(lo, hi)| hi - lo >= 2.0 * PI - 1e-12))
 }
 
+/// The frozen values of failed joint `j` and its share of the position tolerance: half the gap
+/// between samples times the lever arm of the joint (1 for a prismatic joint).
+fn frozen_values(robot: &Robot, j: usize, opts: &FtwsOptions) -> Result<(Vec<f64>, f64)> {
+    let (vals, half_gap) = frozen_samples(robot, j, opts.frozen_step, opts.qlim)?;
+    let lever = if robot.joints[j].kind == JointType::Revolute {
+        reach_from(robot, j, opts.qlim)
+    } else {
+        1.0
+    };
+    Ok((vals, lever * half_gap))
+}
+
 /// Samples of the frozen values of joint `j` and half the gap between samples.
 fn frozen_samples(robot: &Robot, j: usize, step: f64, qlim: bool) -> Result<(Vec<f64>, f64)> {
     if unlimited_revolute(robot, j, qlim) {
@@ -586,13 +598,8 @@ fn sweep_families(
         let (mut pre, mut mid, mut tail) = (Vec::new(), Vec::new(), Vec::new());
         let (mut s_pre, mut s_mid, mut s_tail) = (Vec::new(), Vec::new(), Vec::new());
         for &j in &set {
-            let (vals, half_gap) = frozen_samples(robot, j, opts.frozen_step, opts.qlim)?;
-            let lever = if robot.joints[j].kind == JointType::Revolute {
-                reach_from(robot, j, opts.qlim)
-            } else {
-                1.0
-            };
-            frozen_term += lever * half_gap;
+            let (vals, term) = frozen_values(robot, j, opts)?;
+            frozen_term += term;
             if j < f1 {
                 pre.push(j);
                 s_pre.push(vals);
@@ -1013,13 +1020,8 @@ fn ftws_points_in_pool(
                 let mut samples = Vec::new();
                 let mut term = 0.0;
                 for &j in &set {
-                    let (vals, half_gap) = frozen_samples(robot, j, opts.frozen_step, opts.qlim)?;
-                    let lever = if robot.joints[j].kind == JointType::Revolute {
-                        reach_from(robot, j, opts.qlim)
-                    } else {
-                        1.0
-                    };
-                    term += lever * half_gap;
+                    let (vals, joint_term) = frozen_values(robot, j, opts)?;
+                    term += joint_term;
                     samples.push(vals);
                 }
                 frozen_term = frozen_term.max(term);
