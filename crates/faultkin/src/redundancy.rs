@@ -13,7 +13,7 @@ use crate::robot::Robot;
 
 /// Singular value decomposition `j = U diag(σ) Vᵀ` with a full n × n `V` (rows of `j` padded
 /// with zeros when m < n), as `(σ, V)`; σ has n entries.
-fn full_svd(j: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>)> {
+pub(crate) fn full_svd(j: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>)> {
     let (m, n) = j.shape();
     let padded = if m < n {
         let mut p = DMatrix::zeros(n, n);

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::{check_finite, FaultkinError, Result};
 use crate::ik::{ikine, random_configuration, IkOptions, SplitMix64, Task};
 use crate::kinematics::Kinematics;
-use crate::redundancy::Manifold;
+use crate::redundancy::{full_svd, Manifold};
 use crate::robot::{JointType, Robot};
 use nalgebra::IsometryMatrix3;
 
@@ -178,26 +178,14 @@ impl Tracer<'_> {
         self.man
             .kin
             .jacob0_into(self.man.robot, self.man.j.as_mut_slice());
-        // [J_task; 0] padded to n × n: its smallest right singular vector spans the null space.
-        let mut a = DMatrix::zeros(n, n);
-        for (r, &row) in self.rows.iter().enumerate() {
-            for c in 0..n {
-                a[(r, c)] = self.man.j[(row, c)];
-            }
-        }
-        let svd = a
-            .try_svd(false, true, f64::EPSILON, 0)
-            .ok_or(FaultkinError::NotConverged {
-                iterations: 0,
-                residual: f64::NAN,
-            })?;
-        let vt = svd
-            .v_t
-            .ok_or_else(|| FaultkinError::invalid("SVD returned no V"))?;
+        // the task rows of J; the right singular vector of the smallest of its n singular values
+        // (zeros padded below the m rows) spans the null space
+        let a = DMatrix::from_fn(self.rows.len(), n, |r, c| self.man.j[(self.rows[r], c)]);
+        let (sigma, v) = full_svd(&a)?;
         let kmin = (0..n)
-            .min_by(|&x, &y| svd.singular_values[x].total_cmp(&svd.singular_values[y]))
+            .min_by(|&x, &y| sigma[x].total_cmp(&sigma[y]))
             .unwrap_or(0);
-        let mut t: Vec<f64> = vt.row(kmin).iter().copied().collect();
+        let mut t: Vec<f64> = v.column(kmin).iter().copied().collect();
         if let Some(p) = prev {
             if t.iter().zip(p).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
                 t.iter_mut().for_each(|v| *v = -*v);
