@@ -22,6 +22,9 @@ SHEAR = np.array([[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 BOTTOM = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1.0]])
 Z = np.array([[0, 0, 1.0]])
 with_inf = np.r_[np.zeros((99, 3)), [[0, 0, np.inf]]]
+# a NaN in a late slice of a long batch (the batch is checked a slice at a time)
+nan_late = np.zeros((20_000, 3))
+nan_late[17_345, 1] = np.nan
 
 CASES = {
     # wrong shapes
@@ -111,6 +114,11 @@ CASES = {
         lambda: faultkin.measures(ROBOT, with_inf, CAL, OBJS),
         errors.NotFiniteError,
         r"q\[99, 2\] must be finite",
+    ),
+    "q NaN late in a long batch": (
+        lambda: faultkin.measures_and_gradient(ROBOT, nan_late, CAL, OBJS),
+        errors.NotFiniteError,
+        r"q\[17345, 1\] must be finite",
     ),
     "jacob0 NaN": (lambda: ROBOT.jacob0([0, np.nan, 0]), errors.NotFiniteError, r"q\[1\]"),
     "offsets NaN": (
@@ -403,12 +411,14 @@ def test_moments_that_overflow_are_not_finite_errors():
 
 def test_measures_that_overflow_are_not_finite_errors():
     # A link offset d of 1e155 m overflows the single-configuration route to NaN, which must
-    # not be returned. (The batched route gives 0 there: a precision finding of its own.)
+    # not be returned; the batched kernel sends such blocks to that route and flags the NaN as
+    # it writes the results in place (the first of them named).
     far = faultkin.Robot.from_dh([[0.0, 1e155, 0.0, 0.0]])
     box = faultkin.Moments.box([0.1, 0.1, 0.2], [0.0, 0.0, 0.1], 1.0)
     for call in (faultkin.measures, faultkin.measures_gradient):
-        with pytest.raises(errors.NotFiniteError, match="an overflow"):
-            call(far, [0.0], faultkin.Calibration(0.1), [box])
+        for q in ([0.0], np.zeros((20, 1))):
+            with pytest.raises(errors.NotFiniteError, match=r"^measures\[0\] \(an overflow"):
+                call(far, q, faultkin.Calibration(0.1), [box])
 
 
 def test_gradient_projection_epsilon_must_be_positive():

@@ -2,10 +2,14 @@
 //! here so every message names the argument.
 
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix4, Rotation3, Translation3, Vector3};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 
-use crate::errors::{dimension, invalid};
+use pyo3::exceptions::PyMemoryError;
+
+use crate::errors::{dimension, invalid, to_py};
 
 /// A float64 array read from any array-like: its shape and its values in C order.
 pub struct FloatArray {
@@ -100,6 +104,42 @@ pub fn configs(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Con
     }
 }
 
+/// The configurations of a batch as given: borrowed from a C-contiguous float64 array of shape
+/// (N, n), to be read under the GIL only (a slice at a time, see `slices::sliced_into`), or
+/// converted into a copy (any other array-like).
+pub enum BatchRows<'py> {
+    Borrowed(PyReadonlyArray2<'py, f64>),
+    Converted(Configs),
+}
+
+impl<'py> BatchRows<'py> {
+    /// Reads `q` of shape (n,) or (N, n), borrowing it where it can.
+    pub fn read(py: Python<'py>, q: &Bound<'py, PyAny>, n: usize) -> PyResult<Self> {
+        if let Ok(arr) = q.cast::<PyArray2<f64>>() {
+            if arr.is_c_contiguous() && arr.shape()[1] == n {
+                return Ok(Self::Borrowed(arr.readonly()));
+            }
+        }
+        configs(py, q, n).map(Self::Converted)
+    }
+
+    /// The values, row after row.
+    pub fn data(&self) -> PyResult<&[f64]> {
+        match self {
+            Self::Borrowed(a) => Ok(a.as_slice()?),
+            Self::Converted(c) => Ok(&c.data),
+        }
+    }
+
+    /// The number of rows, and whether the input was one (n,) configuration.
+    pub fn shape(&self) -> (usize, bool) {
+        match self {
+            Self::Borrowed(a) => (a.shape()[0], false),
+            Self::Converted(c) => (c.rows, c.single),
+        }
+    }
+}
+
 /// Reads an array of exactly `shape`.
 pub fn fixed(
     py: Python<'_>,
@@ -186,15 +226,46 @@ pub fn batch_array<'py>(
     c: &Configs,
     item: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut shape = Vec::with_capacity(item.len() + 1);
-    if !c.single {
-        shape.push(c.rows);
-    }
-    shape.extend_from_slice(item);
+    let shape = batch_shape(c.rows, c.single, item);
     if shape.is_empty() {
         return Ok(pyo3::types::PyFloat::new(py, data[0]).into_any());
     }
     array(py, data, &shape)
+}
+
+/// The shape of a batch result: `item` per row, after N unless the input was one configuration.
+fn batch_shape(rows: usize, single: bool, item: &[usize]) -> Vec<usize> {
+    let mut shape = Vec::with_capacity(item.len() + 1);
+    if !single {
+        shape.push(rows);
+    }
+    shape.extend_from_slice(item);
+    shape
+}
+
+/// An array in the shape of a batch result (see [`batch_array`]) for the core to write every
+/// value of; its contents are unset until then (a zero fill would be one more pass over the
+/// memory). The array is numpy's own allocation (for large ones numpy asks for transparent
+/// huge pages, so that first writes fault a page per 2 MiB, not per 4 KiB), and one that does
+/// not fit is an `AllocationError` naming the batch's results, like the core's.
+pub fn batch_output<'py>(
+    py: Python<'py>,
+    (rows, single): (usize, bool),
+    item: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let shape = batch_shape(rows, single, item);
+    let empty = py.import("numpy")?.getattr("empty")?;
+    match empty.call1((shape.clone(),)) {
+        Ok(a) => Ok(a.cast_into::<PyArrayDyn<f64>>()?),
+        Err(e) if e.is_instance_of::<PyMemoryError>(py) => {
+            let failed = faultkin::FaultkinError::AllocationFailed {
+                what: "the batch's results".into(),
+                count: shape.iter().map(|&d| d as u128).product(),
+            };
+            Err(to_py(py, failed))
+        }
+        Err(e) => Err(e),
+    }
 }
 
 pub fn vec3_array<'py>(py: Python<'py>, v: &Vector3<f64>) -> PyResult<Bound<'py, PyAny>> {

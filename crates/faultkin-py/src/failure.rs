@@ -61,7 +61,7 @@ fn errors_impl<'py>(
     let c = configs(py, q, n)?;
     let mode = ok(py, spec.resolve(n))?;
     let r = &robot.inner;
-    ok(py, check_whole_batch(r, &c, &mode))?;
+    ok(py, check_whole_batch(r, &c.data, c.rows, &mode))?;
     let out = sliced(py, c.rows, |a, b| {
         let mode = failure_rows(&mode, n, a, b);
         batched::errors(r, &c.data[a * n..b * n], b - a, &mode)
@@ -79,7 +79,7 @@ fn jacobian_impl<'py>(
     let c = configs(py, q, n)?;
     let mode = ok(py, spec.resolve(n))?;
     let r: &Robot = &robot.inner;
-    ok(py, check_whole_batch(r, &c, &mode))?;
+    ok(py, check_whole_batch(r, &c.data, c.rows, &mode))?;
     let out = sliced(py, c.rows, |a, b| {
         let mode = failure_rows(&mode, n, a, b);
         batched::error_jacobian(r, &c.data[a * n..b * n], b - a, &mode)

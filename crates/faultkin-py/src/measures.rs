@@ -1,16 +1,18 @@
 //! The failure measures of EM sections II–IV.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use faultkin::{batched, simd, Phi};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::convert::{batch_array, configs, vector3, Configs};
+use crate::convert::{batch_array, batch_output, configs, vector3, BatchRows, Configs};
 use crate::errors::{attached, detached, invalid, ok, raise, ErrorClass};
 use crate::failure;
 use crate::moments::PyMoments;
 use crate::object_set::Objects;
 use crate::robot::PyRobot;
-use crate::slices::{failure_rows, sliced};
+use crate::slices::{failure_rows, sliced, sliced_into};
 
 fn phi(py: Python<'_>, name: &str) -> PyResult<Phi> {
     ok(py, Phi::parse(name))
@@ -80,7 +82,7 @@ impl ObjectCall {
         let c = configs(py, q, n)?;
         let mode = failure::mode(py, failure, n)?;
         let phi = self::phi(py, phi)?;
-        ok(py, check_whole_batch(robot, &c, &mode))?;
+        ok(py, check_whole_batch(robot, &c.data, c.rows, &mode))?;
         Ok(Self { i, k, c, mode, phi })
     }
 
@@ -204,7 +206,8 @@ pub fn measures<'py>(
 
 /// ô, and with `gradient` ∇ô (else `None`), as arrays: the entry points' one body. One
 /// contiguous float64 configuration takes the single-call path (held GIL, no batch
-/// conversion); anything else is read as a batch and run in slices on the SIMD kernel.
+/// conversion); anything else is read as a batch and run in slices on the SIMD kernel, which
+/// writes straight into the arrays returned.
 fn measure_arrays<'py>(
     py: Python<'py>,
     robot: &PyRobot,
@@ -219,49 +222,68 @@ fn measure_arrays<'py>(
     let mode = failure::mode(py, failure, n)?;
     let objs = Objects::read(py, objects, n)?;
     let (objs, p) = (objs.as_slice(), self::phi(py, phi)?);
-    let single = single_row(q, n);
-    let (v, g, c) = match single {
-        Some(q) => {
-            let (v, g) = attached(py, || simd::evaluate(rob, &q, 1, &mode, objs, p, gradient))?;
-            (v, g, None)
-        }
-        None => {
-            let c = configs(py, q, n)?;
-            ok(py, check_whole_batch(rob, &c, &mode))?;
-            let (v, g) = sliced(py, c.rows, |a, b| {
-                let mode = failure_rows(&mode, n, a, b);
-                let qs = &c.data[a * n..b * n];
-                simd::evaluate(rob, qs, b - a, &mode, objs, p, gradient)
-            })?;
-            (v, g, Some(c))
-        }
-    };
-    ok(py, batched::check_overflow("measures", &v))?;
-    ok(py, batched::check_overflow("measure gradients", &g))?;
-    let Some(c) = c else {
+    if let Some(q) = single_row(q, n) {
+        let (v, g) = attached(py, || simd::evaluate(rob, &q, 1, &mode, objs, p, gradient))?;
+        ok(py, batched::check_overflow("measures", &v))?;
+        ok(py, batched::check_overflow("measure gradients", &g))?;
         let g = match gradient {
             true => Some(PyArray1::from_vec(py, g).reshape([n, n])?.into_any()),
             false => None,
         };
         return Ok((PyArray1::from_slice(py, &v).into_any(), g));
-    };
-    let g = match gradient {
-        true => Some(batch_array(py, g, &c, &[n, n])?),
+    }
+    let q = BatchRows::read(py, q, n)?;
+    let (qs, (rows, single)) = (q.data()?, q.shape());
+    // the configurations are checked a slice at a time, as they are copied (see the slices)
+    ok(py, mode.validate(rob))?;
+    ok(py, batched::check_failure_rows(&mode, rows))?;
+    let values = batch_output(py, (rows, single), &[n])?;
+    let grads = match gradient {
+        true => Some(batch_output(py, (rows, single), &[n, n])?),
         false => None,
     };
-    Ok((batch_array(py, v, &c, &[n])?, g))
+    {
+        let mut v = values.readwrite();
+        let mut g = grads.as_ref().map(|g| g.readwrite());
+        let v = v.as_slice_mut()?;
+        let mut g = match g.as_mut() {
+            Some(g) => Some(g.as_slice_mut()?),
+            None => None,
+        };
+        let overflowed = AtomicBool::new(false);
+        let run = |a: usize, b: usize, qs: &[f64], v: &mut [f64], g: Option<&mut [f64]>| {
+            batched::check_batch_rows(rob, qs, b - a, a)?;
+            let mode = failure_rows(&mode, n, a, b);
+            if !simd::evaluate_into(rob, qs, b - a, &mode, objs, p, v, g)? {
+                overflowed.store(true, Ordering::Relaxed);
+            }
+            Ok(())
+        };
+        let g_rows = g.as_deref_mut().map(|g| (n * n, g));
+        sliced_into(py, (n, qs), (n, &mut *v), g_rows, run)?;
+        if overflowed.into_inner() {
+            // the kernel flags an overflow as it writes; this names the first one
+            ok(py, batched::check_overflow("measures", v))?;
+            ok(
+                py,
+                batched::check_overflow("measure gradients", g.unwrap_or_default()),
+            )?;
+        }
+    }
+    Ok((values.into_any(), grads.map(|g| g.into_any())))
 }
 
 /// The checks of a batch that name a row, run once on the whole batch before it is sliced
 /// (inside a slice the row numbers would start again at 0).
 pub(crate) fn check_whole_batch(
     robot: &faultkin::Robot,
-    c: &Configs,
+    qs: &[f64],
+    rows: usize,
     mode: &faultkin::FailureMode,
 ) -> faultkin::Result<()> {
-    batched::check_batch(robot, &c.data, c.rows)?;
+    batched::check_batch(robot, qs, rows)?;
     mode.validate(robot)?;
-    batched::check_failure_rows(mode, c.rows)
+    batched::check_failure_rows(mode, rows)
 }
 
 /// `q` when it is one contiguous float64 configuration (the single-call fast path); `None`

@@ -8,6 +8,7 @@
 //! IK restarts are keyed by the target — so the slices concatenate to the bits of the
 //! unsliced call.
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use faultkin::failure::FailureMode;
@@ -70,17 +71,8 @@ where
     T: Concat,
     F: Fn(usize, usize) -> faultkin::Result<T> + Sync,
 {
-    let mut size = STEP;
-    let mut start: usize = 0;
     let mut out: Option<T> = None;
-    loop {
-        let mut end = start.saturating_add(size).min(rows);
-        // A lone last row would take the single-configuration path, whose rounding differs
-        // from the batched kernel's: keep it with the slice before.
-        if rows - end == 1 {
-            end = rows;
-        }
-        let began = Instant::now();
+    for_slices(py, rows, |start, end| {
         let part = detached(py, || f(start, end))?;
         match out.as_mut() {
             Some(o) => o.append(part),
@@ -90,8 +82,86 @@ where
                 out = Some(first);
             }
         }
+        Ok(())
+    })?;
+    Ok(out.expect("one slice ran"))
+}
+
+/// [`sliced`] for results written in place: `f(start, end, rows, a, b)` takes the
+/// configurations `rows` (`start..end` of `qs`, `width_q` values a row) and fills the same rows
+/// of `a` (`width_a` values a row) and, when given, of `b` (`width_b` a row), so that a batch's
+/// results are written once, into the arrays returned to Python. Each slice's rows are copied
+/// under the GIL into one buffer that the slices reuse: `qs` may be a numpy array's memory,
+/// which Python threads may write while the GIL is released, and a copy of the whole batch
+/// cost page faults a tenth of its ô.
+pub fn sliced_into<F>(
+    py: Python<'_>,
+    (width_q, qs): (usize, &[f64]),
+    (width_a, a): (usize, &mut [f64]),
+    b: Option<(usize, &mut [f64])>,
+    f: F,
+) -> PyResult<()>
+where
+    F: Fn(usize, usize, &[f64], &mut [f64], Option<&mut [f64]>) -> faultkin::Result<()> + Sync,
+{
+    let rows = qs.len() / width_q.max(1);
+    let (width_b, mut b) = match b {
+        Some((w, data)) => (w, Some(data)),
+        None => (0, None),
+    };
+    let mut buffer = SLICE_ROWS.take();
+    let done = for_slices(py, rows, |start, end| {
+        let rows = &qs[start * width_q..end * width_q];
+        buffer.clear();
+        if buffer.try_reserve(rows.len()).is_err() {
+            let failed = FaultkinError::AllocationFailed {
+                what: "a slice of the batch's configurations".into(),
+                count: rows.len() as u128,
+            };
+            return ok(py, Err(failed));
+        }
+        buffer.extend_from_slice(rows);
+        let a = &mut a[start * width_a..end * width_a];
+        let b = b
+            .as_deref_mut()
+            .map(|b| &mut b[start * width_b..end * width_b]);
+        let rows = &buffer[..];
+        detached(py, || f(start, end, rows, a, b))
+    });
+    if buffer.capacity() <= KEPT_SLICE_VALUES {
+        SLICE_ROWS.set(buffer);
+    }
+    done
+}
+
+/// Most values of the slice buffer that a thread keeps for its next batch (4 MiB): a buffer
+/// made anew for every call faulted in fresh pages each time.
+const KEPT_SLICE_VALUES: usize = 1 << 19;
+
+thread_local! {
+    static SLICE_ROWS: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+}
+
+/// Calls `step(start, end)` for consecutive slices of `rows`, sized to about
+/// [`SLICE_SECONDS`] each by the rate of the slice before, and checks for signals between them.
+fn for_slices(
+    py: Python<'_>,
+    rows: usize,
+    mut step: impl FnMut(usize, usize) -> PyResult<()>,
+) -> PyResult<()> {
+    let mut size = STEP;
+    let mut start: usize = 0;
+    loop {
+        let mut end = start.saturating_add(size).min(rows);
+        // A lone last row would take the single-configuration path, whose rounding differs
+        // from the batched kernel's: keep it with the slice before.
+        if rows - end == 1 {
+            end = rows;
+        }
+        let began = Instant::now();
+        step(start, end)?;
         if end >= rows {
-            return Ok(out.expect("one slice ran"));
+            return Ok(());
         }
         py.check_signals()?;
         // Next slice: about SLICE_SECONDS at the rate of this one, growing at most 4× (so a

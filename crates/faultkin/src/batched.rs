@@ -6,7 +6,7 @@ use nalgebra::{IsometryMatrix3, Vector3};
 
 use crate::alloc;
 use crate::batch::{for_each_row, for_each_row2};
-use crate::error::{FaultkinError, Result};
+use crate::error::{first_non_finite, FaultkinError, Result};
 use crate::failure::{FailureMode, OutboardComs};
 use crate::kinematics::Kinematics;
 use crate::measure::{self, check_objects, Evaluator, Phi};
@@ -16,6 +16,12 @@ use crate::simd;
 
 /// Checks `qs` as `rows` finite configurations of the robot, naming a bad entry by its row.
 pub fn check_batch(robot: &Robot, qs: &[f64], rows: usize) -> Result<()> {
+    check_batch_rows(robot, qs, rows, 0)
+}
+
+/// [`check_batch`] of the rows `first..first + rows` of a larger batch, whose row numbers name
+/// a bad entry: for callers that check a batch a slice at a time, as they copy it.
+pub fn check_batch_rows(robot: &Robot, qs: &[f64], rows: usize, first: usize) -> Result<()> {
     if qs.len() != rows * robot.n() {
         return Err(FaultkinError::dimension(
             "q",
@@ -24,12 +30,12 @@ pub fn check_batch(robot: &Robot, qs: &[f64], rows: usize) -> Result<()> {
         ));
     }
     // Named here with its row, which the per-row check inside a batch cannot know.
-    if let Some(p) = qs.iter().position(|v| !v.is_finite()) {
+    if let Some(p) = first_non_finite(qs) {
         let n = robot.n();
-        let what = if rows == 1 {
+        let what = if rows == 1 && first == 0 {
             format!("q[{p}]")
         } else {
-            format!("q[{}, {}]", p / n, p % n)
+            format!("q[{}, {}]", first + p / n, p % n)
         };
         return Err(FaultkinError::NotFinite { what, value: qs[p] });
     }
@@ -215,7 +221,7 @@ pub fn measures(
 /// Finite inputs can still overflow (EM eq. 22 squares lengths and weights: a link offset of
 /// 1e155 gives NaN); an infinite or NaN measure is refused rather than returned.
 pub fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(values) {
         None => Ok(()),
         Some(i) => Err(FaultkinError::NotFinite {
             what: format!("{what}[{i}] (an overflow: rescale the robot or the weights)"),

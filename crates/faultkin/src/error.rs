@@ -65,13 +65,26 @@ impl FaultkinError {
 
 /// Fails with [`FaultkinError::NotFinite`] naming the first non-finite entry of `values`.
 pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(values) {
         None => Ok(()),
         Some(i) => Err(FaultkinError::NotFinite {
             what: format!("{what}[{i}]"),
             value: values[i],
         }),
     }
+}
+
+/// The index of the first value that is not finite. A branch-free pass over each chunk, which
+/// vectorises, then a search of the chunk that holds one: an early exit per value made the
+/// check of a batch's configurations cost about a tenth of its ô.
+pub fn first_non_finite(values: &[f64]) -> Option<usize> {
+    const CHUNK: usize = 256;
+    let bad = |c: &[f64]| c.iter().fold(false, |bad, v| bad | !v.is_finite());
+    let start = values.chunks(CHUNK).position(bad)? * CHUNK;
+    values[start..]
+        .iter()
+        .position(|v| !v.is_finite())
+        .map(|i| start + i)
 }
 
 /// Fails with [`FaultkinError::DimensionMismatch`] unless `got == expected`.
@@ -84,5 +97,30 @@ pub fn check_len(what: &str, expected: usize, got: usize) -> Result<()> {
             format!("length {expected}"),
             format!("length {got}"),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_non_finite;
+
+    #[test]
+    fn first_non_finite_finds_what_a_plain_search_finds() {
+        // lengths around the chunk size, a bad value at every place of interest
+        for len in [0, 1, 255, 256, 257, 1000] {
+            let clean = vec![1.5; len];
+            assert_eq!(first_non_finite(&clean), None);
+            for at in [0, 1, 254, 255, 256, 511, 512, 999] {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut v = clean.clone();
+                    if at < len {
+                        v[at] = bad;
+                        v[len - 1] = bad; // a later one must not be the answer
+                    }
+                    let want = v.iter().position(|x| !x.is_finite());
+                    assert_eq!(first_non_finite(&v), want, "len {len}, at {at}");
+                }
+            }
+        }
     }
 }

@@ -397,3 +397,83 @@ fn bad_input_is_an_error_not_a_panic() {
         .expect_err("q is not finite");
     assert!(err.to_string().contains("q[1, 2]"), "{err}");
 }
+
+#[test]
+fn results_written_in_place_fill_every_value_as_the_vector_entry_point_does() {
+    // Buffers filled with NaN first: a value the kernel failed to write would stay NaN. Batch
+    // sizes around the block width cover full blocks, a padded last block and a single row.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let (n, lanes) = (5, Isa::Best.lanes().expect("the best set always runs"));
+    let robot = random_robot(&mut rng, n);
+    let objects = random_objects(&mut rng, n);
+    for rows in [1, 2, lanes - 1, lanes, lanes + 1, 3 * lanes + 2, 97] {
+        let rows = rows.max(1);
+        let qs = random_qs(&mut rng, rows, n);
+        for failure in failure_modes(&mut rng, rows, n).into_iter().take(4) {
+            let (want_v, want_g) =
+                simd::measures_gradient(&robot, &qs, rows, &failure, &objects, Phi::Euclidean)
+                    .expect("valid");
+            let (mut v, mut g) = (vec![f64::NAN; rows * n], vec![f64::NAN; rows * n * n]);
+            let finite = simd::evaluate_into(
+                &robot,
+                &qs,
+                rows,
+                &failure,
+                &objects,
+                Phi::Euclidean,
+                &mut v,
+                Some(&mut g),
+            )
+            .expect("valid");
+            assert!(finite, "rows = {rows}");
+            assert_eq!((v, g), (want_v.clone(), want_g), "rows = {rows}");
+            let mut v = vec![f64::NAN; rows * n];
+            simd::evaluate_into(
+                &robot,
+                &qs,
+                rows,
+                &failure,
+                &objects,
+                Phi::Euclidean,
+                &mut v,
+                None,
+            )
+            .expect("valid");
+            let want = simd::measures(&robot, &qs, rows, &failure, &objects, Phi::Euclidean)
+                .expect("valid");
+            assert_eq!(v, want, "rows = {rows}");
+        }
+    }
+}
+
+#[test]
+fn results_written_in_place_flag_an_overflow_and_refuse_buffers_of_the_wrong_length() {
+    let mut rng = ChaCha8Rng::seed_from_u64(32);
+    let n = 3;
+    let robot = random_robot(&mut rng, n);
+    let mut objects = random_objects(&mut rng, n);
+    let rows = 19;
+    let qs = random_qs(&mut rng, rows, n);
+    let failure = FailureMode::Calibration {
+        offsets: vec![0.5; n],
+    };
+    let mut v = vec![0.0; rows * n];
+    let call = |objects: &[Moments], v: &mut [f64]| {
+        simd::evaluate_into(
+            &robot,
+            &qs,
+            rows,
+            &failure,
+            objects,
+            Phi::PathLength,
+            v,
+            None,
+        )
+    };
+    assert!(call(&objects, &mut v).expect("valid"));
+    // a weight whose products overflow: finite input, infinite measures
+    objects[n - 1] = Moments::point(1e300, Vector3::new(1e10, 0.0, 0.0));
+    assert!(!call(&objects, &mut v).expect("an overflow is flagged, not an error"));
+    let err = call(&objects, &mut v[1..]).expect_err("one value short");
+    assert!(err.to_string().contains("result buffers"), "{err}");
+}

@@ -17,11 +17,14 @@ mod math;
 mod plan;
 mod single;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use pulp::{Arch, Simd, WithSimd};
 
+use crate::alloc;
 use crate::batch::{for_each_row, for_each_row2};
 use crate::batched::{check_batch, check_model};
-use crate::error::{FaultkinError, Result};
+use crate::error::{first_non_finite, FaultkinError, Result};
 use crate::failure::FailureMode;
 use crate::measure::{Evaluator, Phi};
 use crate::moments::Moments;
@@ -145,6 +148,12 @@ pub fn evaluate_on(
     phi: Phi,
     gradient: bool,
 ) -> Result<(Vec<f64>, Vec<f64>)> {
+    let n = robot.n();
+    let mut values = alloc::zeros("measures", &[rows, n])?;
+    let mut grads = alloc::zeros(
+        "measure gradients",
+        &[if gradient { rows } else { 0 }, n, n],
+    )?;
     let inputs = Inputs {
         robot,
         qs,
@@ -153,7 +162,42 @@ pub fn evaluate_on(
         objects,
         phi,
     };
-    run(isa, &inputs, gradient)
+    // the callers that take vectors check them for overflow themselves
+    run_into(
+        isa,
+        &inputs,
+        &mut values,
+        gradient.then_some(&mut grads[..]),
+    )?;
+    Ok((values, grads))
+}
+
+/// ô into `values` (`rows × n`) and, when given, ∇ô into `grads` (`rows × n × n`), on the
+/// widest instruction set of this CPU: [`evaluate`] for a caller that holds the arrays the
+/// results end in (the Python bindings' numpy arrays), so that every value is written once,
+/// where it stays. `Ok(false)` when a value is not finite (an overflow, which
+/// `batched::check_overflow` then names); a buffer of the wrong length is an `InvalidArgument`
+/// error.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_into(
+    robot: &Robot,
+    qs: &[f64],
+    rows: usize,
+    failure: &FailureMode,
+    objects: &[Moments],
+    phi: Phi,
+    values: &mut [f64],
+    grads: Option<&mut [f64]>,
+) -> Result<bool> {
+    let inputs = Inputs {
+        robot,
+        qs,
+        rows,
+        failure,
+        objects,
+        phi,
+    };
+    run_into(Isa::Best, &inputs, values, grads)
 }
 
 /// The arguments of every entry point.
@@ -166,10 +210,17 @@ struct Inputs<'a> {
     phi: Phi,
 }
 
-/// ô, and with `gradient` ∇ô (else an empty vector): blocks of `lanes` rows in parallel. A
-/// single configuration takes the scalar path on this thread's cached workspace instead: one
-/// block of lanes takes longer than one row (measured: 1.2–1.5× for ô, 2–4× for ∇ô).
-fn run(isa: Isa, inputs: &Inputs, gradient: bool) -> Result<(Vec<f64>, Vec<f64>)> {
+/// ô into `values`, and ∇ô into `grads` when given: blocks of `lanes` rows in parallel, each
+/// written straight into its rows; the last block, when the batch does not fill it, through a
+/// block-sized buffer. A single configuration takes the scalar path on this thread's cached
+/// workspace instead: one block of lanes takes longer than one row (measured: 1.2–1.5× for ô,
+/// 2–4× for ∇ô).
+fn run_into(
+    isa: Isa,
+    inputs: &Inputs,
+    values: &mut [f64],
+    grads: Option<&mut [f64]>,
+) -> Result<bool> {
     let Inputs {
         robot,
         qs,
@@ -179,14 +230,21 @@ fn run(isa: Isa, inputs: &Inputs, gradient: bool) -> Result<(Vec<f64>, Vec<f64>)
         phi,
     } = *inputs;
     let n = robot.n();
+    let gradient = grads.is_some();
+    let grads = grads.unwrap_or_default();
+    if values.len() != rows * n || grads.len() != if gradient { rows * n * n } else { 0 } {
+        return Err(FaultkinError::invalid(format!(
+            "result buffers of {} and {} values for {rows} configurations of {n} joints",
+            values.len(),
+            grads.len()
+        )));
+    }
     if rows == 1 {
         check_model(robot, failure, objects, rows)?; // q: by the evaluator, once
         return single::with_evaluator(robot, |ev| {
-            let mut values = vec![0.0; n];
-            let mut grads = vec![0.0; if gradient { n * n } else { 0 }];
-            let g = gradient.then_some(&mut grads[..]);
-            ev.evaluate_row(robot, qs, failure, 0, (objects, phi), &mut values, g)?;
-            Ok((values, grads))
+            let g = gradient.then_some(&mut *grads);
+            ev.evaluate_row(robot, qs, failure, 0, (objects, phi), values, g)?;
+            Ok(all_finite(values) && all_finite(grads))
         });
     }
     check_batch(robot, qs, rows)?;
@@ -199,26 +257,33 @@ fn run(isa: Isa, inputs: &Inputs, gradient: bool) -> Result<(Vec<f64>, Vec<f64>)
     let mode = ErrorPlan::new(failure);
     let plan = Plan::new(robot, objects);
     let job = Job::new(inputs, &plan, mode, (arch, lanes), gradient);
-    let blocks = rows.div_ceil(lanes);
-    let mut values = vec![0.0; blocks * lanes * n];
-    let mut grads = vec![0.0; if gradient { values.len() * n } else { 0 }];
+    let (width, grad_width) = (lanes * n, lanes * n * n);
+    let full = rows / lanes; // blocks with no padding
+    let (values, values_tail) = values.split_at_mut(full * width);
+    let (grads, grads_tail) = grads.split_at_mut(if gradient { full * grad_width } else { 0 });
     let workspace = || Block::workspace(n, lanes, &mode, gradient);
     if gradient {
         for_each_row2(
-            blocks,
-            (lanes * n, &mut values),
-            (lanes * n * n, &mut grads),
+            full,
+            (width, values),
+            (grad_width, grads),
             workspace,
             |w, b, v, g| job.block(w, b, v, g),
         )?;
     } else {
-        for_each_row(blocks, lanes * n, &mut values, workspace, |w, b, v| {
+        for_each_row(full, width, values, workspace, |w, b, v| {
             job.block(w, b, v, &mut [])
         })?;
     }
-    values.truncate(rows * n);
-    grads.truncate(if gradient { rows * n * n } else { 0 });
-    Ok((values, grads))
+    if values_tail.is_empty() {
+        return Ok(job.finite());
+    }
+    let mut v = vec![0.0; width];
+    let mut g = vec![0.0; if gradient { grad_width } else { 0 }];
+    job.block(&mut workspace(), full, &mut v, &mut g)?;
+    values_tail.copy_from_slice(&v[..values_tail.len()]);
+    grads_tail.copy_from_slice(&g[..grads_tail.len()]);
+    Ok(job.finite())
 }
 
 /// The constants of one evaluation, shared by its blocks.
@@ -229,6 +294,8 @@ struct Job<'a> {
     mode: ErrorPlan<'a>,
     arch: Arch,
     gradient: bool,
+    /// Set by a block with a value that is not finite.
+    overflowed: AtomicBool,
 }
 
 impl<'a> Job<'a> {
@@ -247,6 +314,7 @@ impl<'a> Job<'a> {
             mode,
             arch,
             gradient,
+            overflowed: AtomicBool::new(false),
         }
     }
 
@@ -264,9 +332,12 @@ impl<'a> Job<'a> {
             parts: w.parts(),
         }) {
             batch.scatter(w.part(VALUES), n, v);
+            let mut finite = all_finite(w.part(VALUES));
             if self.gradient {
                 batch.scatter(w.part(GRADS), n * n, g);
+                finite &= all_finite(w.part(GRADS));
             }
+            self.note_finite(finite);
             return Ok(());
         }
         let Inputs {
@@ -285,8 +356,27 @@ impl<'a> Job<'a> {
                 .then(|| &mut g[lane * n * n..(lane + 1) * n * n]);
             ev.evaluate_row(robot, q, failure, r, (objects, phi), v, g)?;
         }
+        self.note_finite(all_finite(v) && all_finite(g));
         Ok(())
     }
+
+    /// Records a block with a value that is not finite (an overflow), for [`Job::finite`].
+    fn note_finite(&self, finite: bool) {
+        if !finite {
+            self.overflowed.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// Whether every value written so far is finite.
+    fn finite(&self) -> bool {
+        !self.overflowed.load(Ordering::Relaxed)
+    }
+}
+
+/// Whether every value is finite: checked on a block while it is in cache (a pass over the
+/// whole batch's results afterwards cost a twentieth of a ∇ô batch, read back from memory).
+fn all_finite(values: &[f64]) -> bool {
+    first_non_finite(values).is_none()
 }
 
 /// The configurations of a batch, cut into blocks of `lanes`.
@@ -311,9 +401,12 @@ impl Batch<'_> {
     /// Writes `width` values per lane from the lane-major `values` (`[k][lane]`) into the
     /// block's row-major output `o` (`[lane][k]`).
     fn scatter(&self, values: &[f64], width: usize, o: &mut [f64]) {
-        for lane in 0..self.lanes {
-            for k in 0..width {
-                o[lane * width + k] = values[k * self.lanes + lane];
+        // iterators rather than indices: no bounds check per value (this transposition took
+        // a tenth of a ∇ô batch)
+        for (lane, row) in o.chunks_exact_mut(width).take(self.lanes).enumerate() {
+            let column = values[lane..].iter().step_by(self.lanes);
+            for (dst, v) in row.iter_mut().zip(column) {
+                *dst = *v;
             }
         }
     }
