@@ -234,33 +234,108 @@ impl<S: Simd> SwingRow<S> {
     }
 }
 
-/// `∂q̃_i/∂q_j` in every lane (`swing`: joint i's free swing, when revolute with mass outboard).
+/// The forward pass, the backward pass and the given error Jacobians of a block, in lanes.
+type Passes<'a, S> = (
+    &'a [<S as Simd>::f64s],
+    &'a [<S as Simd>::f64s],
+    &'a [<S as Simd>::f64s],
+);
+
+/// A consumer of one row of `∂q̃_i/∂q_j`, given as `rate(j)`: a row of ∇ô to fill.
+trait RowSink<S: Simd> {
+    fn fill<R: Fn(usize) -> F<S>>(self, rate: R);
+}
+
+/// Calls `sink.fill(rate)` with `rate(j) = ∂q̃_i/∂q_j` in every lane, one closure per failure
+/// mode (a free swing's from `failure::swing_jacobian`, with its clipped and torque-free
+/// lanes). Each loop over j then holds its own mode's arithmetic only: with one loop for all
+/// modes the compiler computed a free swing's rates speculatively in the locked case too, on
+/// whatever the stack held, and subnormal garbage there made ∇ô locked run up to 4× slower.
 #[inline(always)]
-fn error_rate<S: Simd>(
+fn with_error_rates<S: Simd, K: RowSink<S>>(
     s: S,
-    plan: &Plan,
-    mode: &ErrorPlan,
-    ws: &[S::f64s],
-    gws: &[S::f64s],
-    given_jac: &[S::f64s],
-    swing: &Option<SwingRow<S>>,
-    e: F<S>,
+    (plan, mode): (&Plan, &ErrorPlan),
+    (ws, gws, given_jac): Passes<'_, S>,
     i: usize,
-    j: usize,
-) -> F<S> {
+    e: F<S>,
+    sink: K,
+) {
     let zero = F::splat(s, 0.0);
     let minus_one = F::splat(s, -1.0);
+    let n = plan.n();
     match mode {
-        ErrorPlan::Calibration(_) => zero,
-        ErrorPlan::Locked(_) if i == j => minus_one,
-        ErrorPlan::Locked(_) => zero,
-        ErrorPlan::Given { .. } => F::new(s, given_jac[i * plan.n() + j]),
-        ErrorPlan::FreeSwinging { .. } => match swing {
-            Some(row) => row.at(s, plan, ws, gws, i, j),
-            // a prismatic joint that slid follows −q_i; one without torque stays
-            None if i == j && !plan.joints[i].revolute => e.eq(zero).not().select(minus_one, zero),
-            None => zero,
-        },
+        ErrorPlan::Calibration(_) => sink.fill(|_| zero),
+        ErrorPlan::Locked(_) => sink.fill(|j| if j == i { minus_one } else { zero }),
+        ErrorPlan::Given { .. } => sink.fill(|j| F::new(s, given_jac[i * n + j])),
+        ErrorPlan::FreeSwinging { g, .. } => {
+            let joint = &plan.joints[i];
+            if joint.revolute && joint.outboard_mass > 0.0 {
+                let row = SwingRow::new(s, g, ws, gws, i);
+                sink.fill(|j| row.at(s, plan, ws, gws, i, j))
+            } else if !joint.revolute {
+                // a prismatic joint that slid follows −q_i; one without torque stays
+                let slid = e.eq(zero).not().select(minus_one, zero);
+                sink.fill(|j| if j == i { slid } else { zero })
+            } else {
+                sink.fill(|_| zero) // no mass outboard: no swing
+            }
+        }
+    }
+}
+
+/// Row i of ∇ô for a revolute joint i (eq. 32): `weight · ∂q̃_i/∂q_j` plus, for j > i, the rate
+/// at which joint j moves the outboard objects about axis i, times `φ(q̃_i)`.
+struct RevoluteRow<'a, S: Simd> {
+    s: S,
+    plan: &'a Plan,
+    ws: &'a [S::f64s],
+    gws: &'a [S::f64s],
+    axis: (V3<S>, V3<S>),
+    phi_i: F<S>,
+    weight: F<S>,
+    i: usize,
+    row: &'a mut [S::f64s],
+}
+
+impl<S: Simd> RowSink<S> for RevoluteRow<'_, S> {
+    #[inline(always)]
+    fn fill<R: Fn(usize) -> F<S>>(self, rate: R) {
+        let Self {
+            s,
+            plan,
+            ws,
+            gws,
+            axis: (a, z),
+            phi_i,
+            weight,
+            i,
+            row,
+        } = self;
+        let zero = F::splat(s, 0.0);
+        for (j, g) in row.iter_mut().enumerate() {
+            // joints j ≤ i move axis i and its outboard objects rigidly (eq. 33)
+            let geometric = if j > i {
+                phi_i * moving_rate(s, plan, ws, gws, j, &a, &z)
+            } else {
+                zero
+            };
+            *g = weight.mul_add(rate(j), geometric).v; // eq. (32)
+        }
+    }
+}
+
+/// Row i of ∇ô for a prismatic joint i: `2 m q̃_i ∂q̃_i/∂q_j` (eq. 36).
+struct PrismaticRow<'a, S: Simd> {
+    coef: F<S>,
+    row: &'a mut [S::f64s],
+}
+
+impl<S: Simd> RowSink<S> for PrismaticRow<'_, S> {
+    #[inline(always)]
+    fn fill<R: Fn(usize) -> F<S>>(self, rate: R) {
+        for (j, g) in self.row.iter_mut().enumerate() {
+            *g = (self.coef * rate(j)).v;
+        }
     }
 }
 
@@ -287,45 +362,37 @@ pub(crate) fn gradient_block<S: Simd>(
     if !backward(s, plan, mode, q, given, ws, gws) {
         return false;
     }
-    let zero = F::splat(s, 0.0);
     for i in 0..n {
         let at = i * GRAD_SLOTS;
         let e = F::new(s, gws[at + ERR]);
         let joint = &plan.joints[i];
-        let swing = match mode {
-            ErrorPlan::FreeSwinging { g, .. }
-                if joint.revolute && plan.joints[i].outboard_mass > 0.0 =>
-            {
-                Some(SwingRow::new(s, g, ws, gws, i))
-            }
-            _ => None,
-        };
         let row = &mut grads[i * n..(i + 1) * n];
+        let parts = (&ws[..], &gws[..], given_jac);
         if !joint.revolute {
-            let m = plan.joints[i].outboard_m;
+            let m = joint.outboard_m;
             values[i] = (e * e).scale(m).v; // eq. (31)
-            let coef = e.scale(2.0 * m);
-            for (j, g) in row.iter_mut().enumerate() {
-                *g = (coef * error_rate(s, plan, mode, ws, gws, given_jac, &swing, e, i, j)).v;
-                // eq. (36)
-            }
+            let sink = PrismaticRow {
+                coef: e.scale(2.0 * m),
+                row,
+            };
+            with_error_rates(s, (plan, mode), parts, i, e, sink);
             continue;
         }
-        let (a, z) = axis(s, ws, i);
         let integral = F::new(s, gws[at + INTEGRAL]);
         let (phi_i, dphi_i) = phi_and_derivative(phi, e);
         values[i] = (phi_i * integral).v;
-        let weight = dphi_i * integral;
-        for (j, g) in row.iter_mut().enumerate() {
-            // joints j ≤ i move axis i and its outboard objects rigidly (eq. 33)
-            let geometric = if j > i {
-                phi_i * moving_rate(s, plan, ws, gws, j, &a, &z)
-            } else {
-                zero
-            };
-            let rate = error_rate(s, plan, mode, ws, gws, given_jac, &swing, e, i, j);
-            *g = weight.mul_add(rate, geometric).v; // eq. (32)
-        }
+        let sink = RevoluteRow {
+            s,
+            plan,
+            ws,
+            gws,
+            axis: axis(s, ws, i),
+            phi_i,
+            weight: dphi_i * integral,
+            i,
+            row,
+        };
+        with_error_rates(s, (plan, mode), parts, i, e, sink);
     }
     true
 }

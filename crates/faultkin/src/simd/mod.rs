@@ -424,24 +424,37 @@ const VALUES: usize = 5;
 const GRADS: usize = 6;
 const PARTS: usize = 7;
 
+/// Bytes of a cache line (and of an AVX-512 vector).
+const CACHE_LINE: usize = 64;
+
 /// One worker's buffer (a single allocation) and the reference path for a block with a lane
 /// the kernel leaves to it.
 struct Block {
     buf: Vec<f64>,
+    /// Where the parts begin in `buf` (its first cache-line boundary), and where each ends.
+    start: usize,
     ends: [usize; PARTS],
     scalar: Option<Evaluator>,
 }
 
 impl Block {
     fn workspace(n: usize, lanes: usize, mode: &ErrorPlan, gradient: bool) -> Self {
+        let sizes = Self::sizes(n, mode, gradient);
+        let len: usize = sizes.iter().map(|size| size * lanes).sum();
+        // The parts start on a cache line (each is a whole number of vectors): the SIMD types
+        // are loaded unaligned, and in a buffer that starts mid-line every AVX-512 load and
+        // store of the kernel would straddle two lines.
+        let buf = vec![0.0; len + CACHE_LINE / 8];
+        let start = buf.as_ptr().align_offset(CACHE_LINE).min(CACHE_LINE / 8);
         let mut ends = [0; PARTS];
-        let mut end = 0;
-        for (e, size) in ends.iter_mut().zip(Self::sizes(n, mode, gradient)) {
+        let mut end = start;
+        for (e, size) in ends.iter_mut().zip(sizes) {
             end += size * lanes;
             *e = end;
         }
         Self {
-            buf: vec![0.0; end],
+            buf,
+            start,
             ends,
             scalar: None,
         }
@@ -473,7 +486,11 @@ impl Block {
     }
 
     fn range(&self, part: usize) -> std::ops::Range<usize> {
-        (if part == 0 { 0 } else { self.ends[part - 1] })..self.ends[part]
+        (if part == 0 {
+            self.start
+        } else {
+            self.ends[part - 1]
+        })..self.ends[part]
     }
 
     fn part(&self, part: usize) -> &[f64] {
@@ -487,8 +504,8 @@ impl Block {
 
     /// All parts at once, each borrowed on its own.
     fn parts(&mut self) -> [&mut [f64]; PARTS] {
-        let mut rest: &mut [f64] = &mut self.buf;
-        let mut start = 0;
+        let mut rest: &mut [f64] = &mut self.buf[self.start..];
+        let mut start = self.start;
         self.ends.map(|end| {
             let (head, tail) = std::mem::take(&mut rest).split_at_mut(end - start);
             (rest, start) = (tail, end);
