@@ -223,14 +223,7 @@ fn measure_arrays<'py>(
     let objs = Objects::read(py, objects, n)?;
     let (objs, p) = (objs.as_slice(), self::phi(py, phi)?);
     if let Some(q) = single_row(q, n) {
-        let (v, g) = attached(py, || simd::evaluate(rob, &q, 1, &mode, objs, p, gradient))?;
-        ok(py, batched::check_overflow("measures", &v))?;
-        ok(py, batched::check_overflow("measure gradients", &g))?;
-        let g = match gradient {
-            true => Some(PyArray1::from_vec(py, g).reshape([n, n])?.into_any()),
-            false => None,
-        };
-        return Ok((PyArray1::from_slice(py, &v).into_any(), g));
+        return single_call(py, rob, &q, (&mode, objs, p), gradient);
     }
     let q = BatchRows::read(py, q, n)?;
     let (qs, (rows, single)) = (q.data()?, q.shape());
@@ -271,6 +264,46 @@ fn measure_arrays<'py>(
         }
     }
     Ok((values.into_any(), grads.map(|g| g.into_any())))
+}
+
+/// Joints up to which a single call computes ô in a buffer on the stack.
+const STACK_JOINTS: usize = 64;
+
+/// ô (and ∇ô) of one configuration as arrays, computed with the GIL held: ô into a buffer on
+/// the stack (a heap one beyond [`STACK_JOINTS`]), ∇ô into the vector the array then owns.
+fn single_call<'py>(
+    py: Python<'py>,
+    rob: &faultkin::Robot,
+    q: &[f64],
+    (mode, objs, p): (&faultkin::FailureMode, &[faultkin::Moments], Phi),
+    gradient: bool,
+) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+    let n = rob.n();
+    let (mut stack, mut heap) = ([0.0; STACK_JOINTS], Vec::new());
+    let v = if n <= STACK_JOINTS {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, 0.0);
+        &mut heap[..]
+    };
+    let mut g = if gradient {
+        vec![0.0; n * n]
+    } else {
+        Vec::new()
+    };
+    let grads = gradient.then_some(&mut g[..]);
+    let finite = attached(py, || {
+        simd::evaluate_into(rob, q, 1, mode, objs, p, v, grads)
+    })?;
+    if !finite {
+        ok(py, batched::check_overflow("measures", v))?;
+        ok(py, batched::check_overflow("measure gradients", &g))?;
+    }
+    let g = match gradient {
+        true => Some(PyArray1::from_vec(py, g).reshape([n, n])?.into_any()),
+        false => None,
+    };
+    Ok((PyArray1::from_slice(py, v).into_any(), g))
 }
 
 /// The checks of a batch that name a row, run once on the whole batch before it is sliced
