@@ -16,6 +16,23 @@ def test_fortran_ordered_and_strided_arrays_read_in_index_order():
     np.testing.assert_array_equal(robot.fkine(Q.tolist()), want)
 
 
+def test_batched_measures_read_every_layout_of_q_alike():
+    # A C-contiguous float64 batch is read in place a slice at a time; every other layout is
+    # converted first. Both routes must give the same bits, ô and ∇ô, over several slices.
+    robot = faultkin.models.rrc_k1207i()
+    objects = faultkin.ObjectSet(robot.link_objects("cylinders"))
+    failure = faultkin.FreeSwinging((0.0, 0.0, -9.81))
+    Q = np.random.default_rng(1).uniform(-2, 2, (3001, 7))
+    want = faultkin.measures_and_gradient(robot, Q, failure, objects)
+    wide = np.zeros((3001, 14))
+    wide[:, ::2] = Q
+    for layout in (np.asfortranarray(Q), wide[:, ::2], Q.tolist(), Q[:, :].copy()):
+        got = faultkin.measures_and_gradient(robot, layout, failure, objects)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+    np.testing.assert_array_equal(faultkin.measures(robot, Q, failure, objects), want[0])
+
+
 def test_to_toml_writes_the_robot_that_an_independent_reader_sees():
     # The text is read back by tomllib (not faultkin's loader) and its DH table driven through
     # the numpy forward kinematics of tests/oracles.py: a wrong field, unit or order shows.
