@@ -56,7 +56,9 @@ def test_q_outside_the_limits_is_an_error_unless_allowed():
 
 def test_base_tip_and_hold_on_every_command():
     talos = os.path.join(ROBOTS, "talos_data", "robots", "talos_reduced.urdf")
-    assert "--tip gripper_left_motor_double_link or --tip" in _error(["info", talos])
+    # one tip offered per chain (left arm, right arm); the gripper's joint is not the arm's
+    tips = "--tip gripper_left_fingertip_1_link or --tip gripper_right_fingertip_1_link"
+    assert tips in _error(["info", talos])
     opts = ["--base", "torso_2_link", "--tip", "arm_left_7_link"]
     info = _json(["info", talos, *opts])
     assert info["n"] == 7 and info["joint_names"][0] == "arm_left_1_joint"

@@ -109,6 +109,22 @@ def test_default_tip_skips_fingers_and_side_frames_and_prefers_tool_names(tmp_pa
     np.testing.assert_allclose(np.asarray(robot.fkine(np.zeros(3)))[:3, 3], [0, 0, 0.4])
 
 
+def test_a_gripper_joint_after_the_arm_is_held_not_taken_as_the_arms_last(tmp_path):
+    # a revolute joint named for a gripper (the z1's jointGripper) before the only leaf
+    body = _arm(3) + _links("mover") + _j("jointGripper", "revolute", "l3", "mover")
+    path = _write(tmp_path, body)
+    assert tip_candidates(path) == ["l3"]
+    robot = load_urdf(path, objects=())
+    assert robot.joint_names == ["j1", "j2", "j3"] and robot.link_names[-1] == "l3"
+    # fingers only (prismatic, no tool frame): the arm still ends at l3
+    body = _arm(3) + _links("finger_l", "finger_r")
+    body += _j("fl", "prismatic", "l3", "finger_l") + _j("fr", "prismatic", "l3", "finger_r")
+    robot = load_urdf(_write(tmp_path, body, name="fingers.urdf"), objects=())
+    assert robot.joint_names == ["j1", "j2", "j3"]
+    # asked for, the gripper's leaf is a tip like any other
+    assert load_urdf(path, tip="mover", objects=()).joint_names[-1] == "jointGripper"
+
+
 def test_two_arms_are_a_tie_that_lists_the_tips(tmp_path):
     body = _links("base", "a1", "a2", "b1", "b2")
     body += _j("ja1", "revolute", "base", "a1") + _j("ja2", "revolute", "a1", "a2")

@@ -70,9 +70,10 @@ def _pinocchio_pose(path, robot, q, tip=None):
             x[j.idx_q] = value
     pin.framesForwardKinematics(model, data, x)
     tip = tip or robot.link_names[-1]
-    T_tip = data.oMf[model.getFrameId(tip)].homogeneous
+    # links' frames (the SO-ARM100 has a joint named like a link: "gripper")
+    T_tip = data.oMf[model.getFrameId(tip, pin.BODY)].homogeneous
     base = robot.link_names[0]
-    T_base = data.oMf[model.getFrameId(base)].homogeneous
+    T_base = data.oMf[model.getFrameId(base, pin.BODY)].homogeneous
     return np.linalg.inv(T_base) @ T_tip
 
 

@@ -2,10 +2,12 @@
 
 The chain is the path of actuated joints (revolute, continuous, prismatic) from ``base`` to
 ``tip``. Without ``tip``, the tip is the leaf below ``base`` reached through the most actuated
-joints, not counting gripper fingers (a leaf whose path ends in prismatic or mimic joints after
-the arm's last independent revolute joint); leaves on the same chain (``tool0`` beside
-``ee_link``) are told apart by the usual tool-frame names (tcp, tool0, flange, end effector);
-a tie between chains is an error that lists them. Link frame k of the robot (0-based, the
+joints, not counting gripper fingers (a leaf whose path ends in prismatic or mimic joints, or in
+joints named for a gripper, finger or jaw, after the arm's last revolute joint); where every
+leaf is a gripper's, the tip is the link that the arm's last joint moves, and the gripper is
+held at ``q_fixed`` (the Unitree z1 and the SO-ARM100 are 6- and 5-joint arms so). Leaves on
+the same chain (``tool0`` beside ``ee_link``) are told apart by the usual tool-frame names (tcp,
+tool0, flange, end effector); a tie between chains is an error that lists them. Link frame k of the robot (0-based, the
 papers' link k+1) is the URDF frame of the child link of the k-th actuated joint on that path;
 frame 0 of :meth:`Robot.frames` is the base link.
 
@@ -189,16 +191,26 @@ def _path(p: _Parsed, base: str, tip: str) -> list:
 _TOOL_NAMES = ("tcp", "tool0", "tool", "flange", "end_effector", "eef", "ee")
 
 
+# Words in a joint's name that make it a gripper's, not the arm's (the Unitree z1's
+# jointGripper, the SO-ARM100's gripper joint that moves its jaw).
+_GRIPPER_WORDS = ("gripper", "finger", "jaw")
+
+
+def _names_a_gripper(joint) -> bool:
+    name = joint.name.lower()
+    return any(word in name for word in _GRIPPER_WORDS)
+
+
 def _arm_joints(path_joints: list) -> tuple[list, bool]:
     """The actuated joints of a path that count for the arm, and whether the path ends in a
-    gripper finger: trailing prismatic or mimic joints after the last independent revolute
-    joint (fixed joints between them do not matter)."""
+    gripper finger: trailing prismatic or mimic joints, or joints named for a gripper, finger or
+    jaw, after the arm's last revolute joint (fixed joints between them do not matter)."""
     cut = len(path_joints)
     finger = False
     while cut > 0:
         j = path_joints[cut - 1]
         moving = j.type in _ACTUATED
-        if moving and j.type != "prismatic" and j.mimic is None:
+        if moving and j.type != "prismatic" and j.mimic is None and not _names_a_gripper(j):
             break
         finger = finger or moving
         cut -= 1
@@ -211,8 +223,9 @@ def _tool_rank(link: str) -> int:
 
 
 def tip_candidates(path, base: str | None = None) -> list[str]:
-    """The leaves below ``base`` that could end the arm's chain, best first: those reached
-    through the most actuated joints, gripper fingers not counted (see the module docs)."""
+    """The links below ``base`` that could end the arm's chain, best first: the leaves reached
+    through the most actuated joints, gripper fingers not counted, and where every such leaf is
+    a gripper's, the link that the arm's last joint moves (see the module docs)."""
     p = _parse(os.fspath(path))
     base = base if base is not None else _root(p)
     if base not in p.links:
@@ -224,14 +237,17 @@ def _ranked_leaves(p: _Parsed, base: str, subtree: list[str]) -> list[str]:
     scored = []
     for leaf in (link for link in subtree if not p.children[link]):
         arm, finger = _arm_joints(_path(p, base, leaf))
-        scored.append((leaf, tuple(j.name for j in arm), finger))
+        # a gripper's leaf stands for the link where the arm ends: the chain to the leaf itself
+        # would take the gripper's joints in as the arm's last ones
+        tip = arm[-1].child if finger and arm else leaf
+        scored.append((tip, tuple(j.name for j in arm), finger))
     if not scored:
         return []
     if any(not finger for _, _, finger in scored):
         scored = [s for s in scored if not s[2]]
     most = max(len(arm) for _, arm, _ in scored)
-    best = [s for s in scored if len(s[1]) == most]
-    return sorted((leaf for leaf, _, _ in best), key=_tool_rank)
+    best = dict.fromkeys(tip for tip, arm, _ in scored if len(arm) == most)  # in order, once
+    return sorted(best, key=_tool_rank)
 
 
 def _default_tip(p: _Parsed, base: str, subtree: list[str]) -> str:
@@ -239,14 +255,18 @@ def _default_tip(p: _Parsed, base: str, subtree: list[str]) -> str:
     leaves = _ranked_leaves(p, base, subtree)
     if not leaves:
         raise URDFError(f"{p.path}: no link below base link {base!r}")
-    chains = {tuple(j.name for j in _arm_joints(_path(p, base, leaf))[0]) for leaf in leaves}
+    chains: dict[tuple, str] = {}  # each chain's best tip
+    for leaf in leaves:
+        chains.setdefault(tuple(j.name for j in _arm_joints(_path(p, base, leaf))[0]), leaf)
     ranks = [_tool_rank(leaf) for leaf in leaves]
     if len(chains) == 1 and (len(leaves) == 1 or ranks[0] < ranks[1]):
         return leaves[0]
+    # several chains: one tip of each (the rest of a chain's leaves end the same joints)
+    offered = list(chains.values()) if len(chains) > 1 else leaves
     raise URDFError(
         f"{p.path}: several arm tips below {base!r}, each reached through "
         f"{len(next(iter(chains)))} joints: choose one with "
-        + " or ".join(f"--tip {leaf}" for leaf in leaves)
+        + " or ".join(f"--tip {leaf}" for leaf in offered)
         + " (tip= in Python)"
     )
 
