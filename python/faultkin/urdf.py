@@ -7,9 +7,9 @@ joints named for a gripper, finger or jaw, after the arm's last revolute joint);
 leaf is a gripper's, the tip is the link that the arm's last joint moves, and the gripper is
 held at ``q_fixed`` (the Unitree z1 and the SO-ARM100 are 6- and 5-joint arms so). Leaves on
 the same chain (``tool0`` beside ``ee_link``) are told apart by the usual tool-frame names (tcp,
-tool0, flange, end effector); a tie between chains is an error that lists them. Link frame k of the robot (0-based, the
-papers' link k+1) is the URDF frame of the child link of the k-th actuated joint on that path;
-frame 0 of :meth:`Robot.frames` is the base link.
+tool0, flange, end effector); a tie between chains is an error that lists them. Link frame k
+of the robot (0-based, the papers' link k+1) is the URDF frame of the child link of the k-th
+actuated joint on that path; frame 0 of :meth:`Robot.frames` is the base link.
 
 - Fixed joints between two actuated joints go into the placement of the next actuated joint
   (``origins``); the links they carry fold into the moving link before them. Fixed joints after
