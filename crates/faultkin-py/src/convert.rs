@@ -5,9 +5,8 @@ use nalgebra::{IsometryMatrix3, Matrix3, Matrix4, Rotation3, Translation3, Vecto
 use numpy::{
     IntoPyArray, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
-use pyo3::prelude::*;
-
 use pyo3::exceptions::PyMemoryError;
+use pyo3::prelude::*;
 
 use crate::errors::{dimension, invalid, to_py};
 
@@ -117,7 +116,9 @@ impl<'py> BatchRows<'py> {
     pub fn read(py: Python<'py>, q: &Bound<'py, PyAny>, n: usize) -> PyResult<Self> {
         if let Ok(arr) = q.cast::<PyArray2<f64>>() {
             if arr.is_c_contiguous() && arr.shape()[1] == n {
-                return Ok(Self::Borrowed(arr.readonly()));
+                if let Ok(borrowed) = arr.try_readonly() {
+                    return Ok(Self::Borrowed(borrowed));
+                }
             }
         }
         configs(py, q, n).map(Self::Converted)

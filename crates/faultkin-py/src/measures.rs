@@ -236,8 +236,12 @@ fn measure_arrays<'py>(
         false => None,
     };
     {
-        let mut v = values.readwrite();
-        let mut g = grads.as_ref().map(|g| g.readwrite());
+        // fresh arrays that nothing else holds: the borrows cannot fail
+        let mut v = values.try_readwrite()?;
+        let mut g = match grads.as_ref() {
+            Some(g) => Some(g.try_readwrite()?),
+            None => None,
+        };
         let v = v.as_slice_mut()?;
         let mut g = match g.as_mut() {
             Some(g) => Some(g.as_slice_mut()?),
