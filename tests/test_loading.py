@@ -116,10 +116,15 @@ def test_a_gripper_joint_after_the_arm_is_held_not_taken_as_the_arms_last(tmp_pa
     assert tip_candidates(path) == ["l3"]
     robot = load_urdf(path, objects=())
     assert robot.joint_names == ["j1", "j2", "j3"] and robot.link_names[-1] == "l3"
-    # fingers only (prismatic, no tool frame): the arm still ends at l3
+    # fingers only (prismatic joints named so, no tool frame): the arm still ends at l3
     body = _arm(3) + _links("finger_l", "finger_r")
-    body += _j("fl", "prismatic", "l3", "finger_l") + _j("fr", "prismatic", "l3", "finger_r")
+    body += _j("finger_joint_l", "prismatic", "l3", "finger_l")
+    body += _j("finger_joint_r", "prismatic", "l3", "finger_r")
     robot = load_urdf(_write(tmp_path, body, name="fingers.urdf"), objects=())
+    assert robot.joint_names == ["j1", "j2", "j3"]
+    # an arm that ends in a prismatic joint not named for a gripper keeps it
+    body = _arm(2) + _links("slide") + _j("j3", "prismatic", "l2", "slide")
+    robot = load_urdf(_write(tmp_path, body, name="slide.urdf"), objects=())
     assert robot.joint_names == ["j1", "j2", "j3"]
     # asked for, the gripper's leaf is a tip like any other
     assert load_urdf(path, tip="mover", objects=()).joint_names[-1] == "jointGripper"

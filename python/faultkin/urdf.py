@@ -4,8 +4,9 @@ The chain is the path of actuated joints (revolute, continuous, prismatic) from 
 ``tip``. Without ``tip``, the tip is the leaf below ``base`` reached through the most actuated
 joints, not counting gripper fingers (a leaf whose path ends in prismatic or mimic joints, or in
 joints named for a gripper, finger or jaw, after the arm's last revolute joint); where every
-leaf is a gripper's, the tip is the link that the arm's last joint moves, and the gripper is
-held at ``q_fixed`` (the Unitree z1 and the SO-ARM100 are 6- and 5-joint arms so). Leaves on
+leaf is a gripper's and its joints are named so, the tip is the link that the arm's last joint
+moves, and the gripper is held at ``q_fixed`` (the Unitree z1 and the SO-ARM100 are 6- and
+5-joint arms so; an arm that ends in an unnamed prismatic joint keeps it). Leaves on
 the same chain (``tool0`` beside ``ee_link``) are told apart by the usual tool-frame names (tcp,
 tool0, flange, end effector); a tie between chains is an error that lists them. Link frame k
 of the robot (0-based, the papers' link k+1) is the URDF frame of the child link of the k-th
@@ -201,20 +202,23 @@ def _names_a_gripper(joint) -> bool:
     return any(word in name for word in _GRIPPER_WORDS)
 
 
-def _arm_joints(path_joints: list) -> tuple[list, bool]:
-    """The actuated joints of a path that count for the arm, and whether the path ends in a
-    gripper finger: trailing prismatic or mimic joints, or joints named for a gripper, finger or
-    jaw, after the arm's last revolute joint (fixed joints between them do not matter)."""
+def _arm_joints(path_joints: list) -> tuple[list, bool, bool]:
+    """The actuated joints of a path that count for the arm; whether the path ends in a gripper
+    finger: trailing prismatic or mimic joints, or joints named for a gripper, finger or jaw,
+    after the arm's last revolute joint (fixed joints between them do not matter); and whether
+    one of those is named so (a trailing prismatic joint alone may be the arm's own)."""
     cut = len(path_joints)
-    finger = False
+    finger = named = False
     while cut > 0:
         j = path_joints[cut - 1]
         moving = j.type in _ACTUATED
-        if moving and j.type != "prismatic" and j.mimic is None and not _names_a_gripper(j):
+        gripper = moving and _names_a_gripper(j)
+        if moving and j.type != "prismatic" and j.mimic is None and not gripper:
             break
         finger = finger or moving
+        named = named or gripper
         cut -= 1
-    return [j for j in path_joints[:cut] if j.type in _ACTUATED], finger
+    return [j for j in path_joints[:cut] if j.type in _ACTUATED], finger, named
 
 
 def _tool_rank(link: str) -> int:
@@ -225,7 +229,8 @@ def _tool_rank(link: str) -> int:
 def tip_candidates(path, base: str | None = None) -> list[str]:
     """The links below ``base`` that could end the arm's chain, best first: the leaves reached
     through the most actuated joints, gripper fingers not counted, and where every such leaf is
-    a gripper's, the link that the arm's last joint moves (see the module docs)."""
+    a gripper's behind joints named for one, the link that the arm's last joint moves (see the
+    module docs)."""
     p = _parse(os.fspath(path))
     base = base if base is not None else _root(p)
     if base not in p.links:
@@ -236,10 +241,10 @@ def tip_candidates(path, base: str | None = None) -> list[str]:
 def _ranked_leaves(p: _Parsed, base: str, subtree: list[str]) -> list[str]:
     scored = []
     for leaf in (link for link in subtree if not p.children[link]):
-        arm, finger = _arm_joints(_path(p, base, leaf))
-        # a gripper's leaf stands for the link where the arm ends: the chain to the leaf itself
-        # would take the gripper's joints in as the arm's last ones
-        tip = arm[-1].child if finger and arm else leaf
+        arm, finger, named = _arm_joints(_path(p, base, leaf))
+        # a leaf behind joints named for a gripper stands for the link where the arm ends: the
+        # chain to the leaf itself would take the gripper's joints in as the arm's last ones
+        tip = arm[-1].child if named and arm else leaf
         scored.append((tip, tuple(j.name for j in arm), finger))
     if not scored:
         return []
