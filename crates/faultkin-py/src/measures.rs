@@ -228,8 +228,7 @@ fn measure_arrays<'py>(
     let q = BatchRows::read(py, q, n)?;
     let (qs, (rows, single)) = (q.data()?, q.shape());
     // the configurations are checked a slice at a time, as they are copied (see the slices)
-    ok(py, mode.validate(rob))?;
-    ok(py, batched::check_failure_rows(&mode, rows))?;
+    ok(py, check_mode(rob, &mode, rows))?;
     let values = batch_output(py, (rows, single), &[n])?;
     let grads = match gradient {
         true => Some(batch_output(py, (rows, single), &[n, n])?),
@@ -260,11 +259,7 @@ fn measure_arrays<'py>(
         sliced_into(py, (n, qs), (n, &mut *v), g_rows, run)?;
         if overflowed.into_inner() {
             // the kernel flags an overflow as it writes; this names the first one
-            ok(py, batched::check_overflow("measures", v))?;
-            ok(
-                py,
-                batched::check_overflow("measure gradients", g.unwrap_or_default()),
-            )?;
+            ok(py, batched::check_overflows(v, g.unwrap_or_default()))?;
         }
     }
     Ok((values.into_any(), grads.map(|g| g.into_any())))
@@ -300,8 +295,7 @@ fn single_call<'py>(
         simd::evaluate_into(rob, q, 1, mode, objs, p, v, grads)
     })?;
     if !finite {
-        ok(py, batched::check_overflow("measures", v))?;
-        ok(py, batched::check_overflow("measure gradients", &g))?;
+        ok(py, batched::check_overflows(v, &g))?;
     }
     let g = match gradient {
         true => Some(PyArray1::from_vec(py, g).reshape([n, n])?.into_any()),
@@ -319,6 +313,15 @@ pub(crate) fn check_whole_batch(
     mode: &faultkin::FailureMode,
 ) -> faultkin::Result<()> {
     batched::check_batch(robot, qs, rows)?;
+    check_mode(robot, mode, rows)
+}
+
+/// The failure mode checked against the robot and a batch of `rows` configurations.
+fn check_mode(
+    robot: &faultkin::Robot,
+    mode: &faultkin::FailureMode,
+    rows: usize,
+) -> faultkin::Result<()> {
     mode.validate(robot)?;
     batched::check_failure_rows(mode, rows)
 }

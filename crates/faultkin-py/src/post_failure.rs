@@ -4,10 +4,8 @@
 use faultkin::post_failure as pf;
 use pyo3::prelude::*;
 
-use crate::convert::configs;
-use crate::errors::detached;
-use crate::ik::task_rows;
 use crate::robot::PyRobot;
+use crate::tolerance::per_posture;
 
 /// Post-failure dexterity, flat rows of `post_failure_width(C)` values; returns
 /// (data, rows, single). The GIL is released while the core works.
@@ -19,9 +17,7 @@ pub fn _post_failure(
     task: Vec<usize>,
     k: usize,
 ) -> PyResult<(Vec<f64>, usize, bool)> {
-    let rob = robot.inner.clone();
-    let c = configs(py, q, rob.n())?;
-    let task = task_rows(py, &task)?;
-    let data = detached(py, || pf::post_failure(&rob, &c.data, c.rows, &task, k))?;
-    Ok((data, c.rows, c.single))
+    per_posture(py, &robot, q, &task, |rob, qs, rows, task| {
+        pf::post_failure(rob, qs, rows, task, k)
+    })
 }

@@ -38,11 +38,9 @@ pub fn _rod_jacobians(
     task: Vec<usize>,
     k: usize,
 ) -> PyResult<(Vec<f64>, usize, bool)> {
-    let rob = robot.inner.clone();
-    let c = configs(py, q, rob.n())?;
-    let task = task_rows(py, &task)?;
-    let data = detached(py, || tol::rod_jacobians(&rob, &c.data, c.rows, &task, k))?;
-    Ok((data, c.rows, c.single))
+    per_posture(py, &robot, q, &task, |rob, qs, rows, task| {
+        tol::rod_jacobians(rob, qs, rows, task, k)
+    })
 }
 
 /// Local fault tolerance, flat rows of `lft_width(C)` values; returns (data, rows, single).
@@ -55,11 +53,27 @@ pub fn _local_fault_tolerance(
     k: usize,
     tol: f64,
 ) -> PyResult<(Vec<f64>, usize, bool)> {
-    let rob = robot.inner.clone();
+    per_posture(py, &robot, q, &task, |rob, qs, rows, task| {
+        tol::local_fault_tolerance(rob, qs, rows, task, k, tol)
+    })
+}
+
+/// `f(robot, q, rows, task)` on the configurations `q` and the task rows `task`, with the GIL
+/// released: the flat per-posture results of the ROD, local-fault-tolerance and post-failure
+/// entry points, returned as (data, rows, single).
+pub(crate) fn per_posture<F>(
+    py: Python<'_>,
+    robot: &PyRobot,
+    q: &Bound<'_, PyAny>,
+    task: &[usize],
+    f: F,
+) -> PyResult<(Vec<f64>, usize, bool)>
+where
+    F: FnOnce(&faultkin::Robot, &[f64], usize, &Task) -> faultkin::Result<Vec<f64>> + Send,
+{
+    let rob = &robot.inner;
     let c = configs(py, q, rob.n())?;
-    let task = task_rows(py, &task)?;
-    let data = detached(py, || {
-        tol::local_fault_tolerance(&rob, &c.data, c.rows, &task, k, tol)
-    })?;
+    let task = task_rows(py, task)?;
+    let data = detached(py, || f(rob, &c.data, c.rows, &task))?;
     Ok((data, c.rows, c.single))
 }

@@ -230,6 +230,12 @@ pub fn check_overflow(what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// [`check_overflow`] of measures and their gradients (empty when not asked for).
+pub fn check_overflows(values: &[f64], grads: &[f64]) -> Result<()> {
+    check_overflow("measures", values)?;
+    check_overflow("measure gradients", grads)
+}
+
 /// [`measures`] on the scalar reference path (`Evaluator`), one configuration at a time.
 pub fn measures_scalar(
     robot: &Robot,
@@ -268,8 +274,7 @@ fn scalar(
     } else {
         for_each_row(rows, n, &mut values, new, |ev, r, v| step(ev, r, v, None))?;
     }
-    check_overflow("measures", &values)?;
-    check_overflow("measure gradients", &grads)?;
+    check_overflows(&values, &grads)?;
     Ok((values, grads))
 }
 
@@ -284,8 +289,7 @@ pub fn measures_gradient(
     phi: Phi,
 ) -> Result<(Vec<f64>, Vec<f64>)> {
     let (values, grads) = simd::measures_gradient(robot, qs, rows, failure, objects, phi)?;
-    check_overflow("measures", &values)?;
-    check_overflow("measure gradients", &grads)?;
+    check_overflows(&values, &grads)?;
     Ok((values, grads))
 }
 
